@@ -1,0 +1,13 @@
+"""Run configuration: YAML loading with bases, part files, includes and overrides, and
+one-line, file-and-line-aware error messages."""
+
+from .errors import ConfigError
+from .loader import SourceMap, dump_resolved, format_validation_error, load_config_tree
+
+__all__ = [
+    "ConfigError",
+    "SourceMap",
+    "load_config_tree",
+    "format_validation_error",
+    "dump_resolved",
+]

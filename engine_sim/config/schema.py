@@ -1,0 +1,170 @@
+"""Schema of a run configuration and its two-stage validation.
+
+Stage 1 checks the top level (:class:`RunConfig`: sections present, no unknown keys,
+run/output options). Stage 2 hands every model section to the registry: the named
+model's own pydantic class validates the section's parameters. Both stages report the
+first error as one :class:`ConfigError` line with file, line and dotted path.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import pydantic
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from engine_sim import registry
+
+from .errors import ConfigError
+from .loader import SourceMap, format_validation_error, load_config_tree
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class BoundaryConditions(_Strict):
+    """Constant boundary conditions of a run (thesis table 3.1: ambient as constants)."""
+
+    ambient_pressure_Pa: float = Field(101325.0, gt=5.0e4, lt=1.2e5)
+    ambient_temperature_K: float = Field(298.15, gt=220.0, lt=330.0)
+    coolant_temperature_K: float = Field(363.15, gt=230.0, lt=400.0)
+    oil_temperature_K: float = Field(363.15, gt=230.0, lt=420.0)
+    intake_air_temperature_K: float = Field(308.15, gt=220.0, lt=360.0)
+    auxiliary_torque_Nm: float = Field(0.0, ge=0.0, lt=100.0)
+    slope_rad: float = Field(0.0, ge=-0.3, le=0.3)
+
+
+class RunSection(_Strict):
+    name: str = Field(min_length=1)
+    description: str = ""
+    start: Literal["warm"] = Field("warm", description="warm start: engine idling at operating temperature")
+    duration_s: float | None = Field(None, gt=0.0, description="simulate only the first seconds of the cycle")
+    boundary: BoundaryConditions = BoundaryConditions()
+
+
+class OutputSection(_Strict):
+    signals: Literal["all"] | list[str] = "all"
+    compression_level: int = Field(4, ge=0, le=9)
+    speed_tolerance_kmh: float = Field(2.0, gt=0.0, description="trace tolerance for the diagnostics")
+    crank_windows: list[tuple[float, float]] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _windows(self) -> "OutputSection":
+        for k, (a, b) in enumerate(self.crank_windows):
+            if not b > a:
+                raise ValueError(f"crank_windows[{k}]: end ({b:g} s) must be after start ({a:g} s)")
+        return self
+
+
+class ModelSection(BaseModel):
+    """A section naming a model; its other keys are checked by that model's class."""
+
+    model_config = ConfigDict(extra="allow")
+    model: str = Field(min_length=1)
+
+
+def _none() -> ModelSection:
+    return ModelSection(model="none")
+
+
+class EmissionsSection(_Strict):
+    nox_co: ModelSection = Field(default_factory=_none)
+    hc: ModelSection = Field(default_factory=_none)
+
+
+class RunConfig(_Strict):
+    """Top level of a resolved run configuration."""
+
+    run: RunSection
+    cycle: ModelSection
+    driver: ModelSection
+    ecu: ModelSection
+    engine: ModelSection
+    vehicle: ModelSection
+    emissions: EmissionsSection = Field(default_factory=EmissionsSection)
+    aftertreatment: ModelSection = Field(default_factory=_none)
+    output: OutputSection = Field(default_factory=OutputSection)
+
+
+#: config path of each model section -> registry kind
+MODEL_SECTIONS: dict[tuple[str, ...], str] = {
+    ("cycle",): "cycle",
+    ("engine",): "engine",
+    ("vehicle",): "vehicle",
+    ("ecu",): "ecu",
+    ("driver",): "driver",
+    ("emissions", "nox_co"): "nox_co",
+    ("emissions", "hc"): "hc",
+    ("aftertreatment",): "aftertreatment",
+}
+
+
+@dataclass
+class ModelChoice:
+    """One validated model section."""
+
+    path: tuple[str, ...]
+    entry: registry.ModelEntry
+    params: BaseModel
+
+
+@dataclass
+class LoadedRun:
+    """A validated run configuration, with its sources."""
+
+    path: Path
+    tree: dict
+    source: SourceMap
+    config: RunConfig
+    models: dict[str, ModelChoice] = field(default_factory=dict)  # kind -> choice
+    input_hashes: dict[str, str] = field(default_factory=dict)  # file -> sha256
+
+
+def _section(tree: dict, path: tuple[str, ...]) -> Any:
+    node: Any = tree
+    for part in path:
+        node = node.get(part, {}) if isinstance(node, dict) else {}
+    return node
+
+
+def validate_tree(tree: dict, source: SourceMap) -> tuple[RunConfig, dict[str, ModelChoice]]:
+    """Two-stage validation of a resolved tree; raises ConfigError on the first error."""
+    try:
+        config = RunConfig.model_validate(tree)
+    except pydantic.ValidationError as exc:
+        raise format_validation_error(exc, source, model=RunConfig) from None
+    models: dict[str, ModelChoice] = {}
+    for path, kind in MODEL_SECTIONS.items():
+        data = _section(tree, path)
+        if not data:  # defaulted optional section ('none')
+            data = {"model": "none"}
+        name = data.get("model")
+        try:
+            entry = registry.get(kind, name)
+        except registry.RegistryError as exc:
+            file, line = source.locate(path + ("model",))
+            raise ConfigError(str(exc), file=file, line=line, path=".".join(path + ("model",))) from None
+        try:
+            params = entry.params.model_validate(data)
+        except pydantic.ValidationError as exc:
+            raise format_validation_error(exc, source, prefix=path, model=entry.params) from None
+        models[kind] = ModelChoice(path, entry, params)
+    return config, models
+
+
+def load_run(path: str | Path) -> LoadedRun:
+    """Load, resolve and validate a run file (raises :class:`ConfigError`)."""
+    path = Path(path)
+    tree, source = load_config_tree(path)
+    config, models = validate_tree(tree, source)
+    hashes = {}
+    for f in source.files:
+        try:
+            hashes[f] = hashlib.sha256(Path(f).read_bytes()).hexdigest()
+        except OSError:
+            hashes[f] = "unreadable"
+    return LoadedRun(path, tree, source, config, models, hashes)

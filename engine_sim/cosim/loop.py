@@ -1,0 +1,116 @@
+"""The co-simulation master loop: the ECU task clock drives driver, ECU and plant.
+
+Every tick (10 ms): the plant publishes its sensors, the driver and the ECU read the
+buses and write pedals and actuators, the recorder takes the tick's row, then the engine
+and the driveline integrate to the next tick with their own steps. Fuel and distance are
+integrated. A run that fails (engine stall, non-finite state) stops, keeps what it
+recorded and says why.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from engine_sim.cosim.model import CoupledModel
+from engine_sim.cosim.recorder import Recorder
+from engine_sim.vehicle import driveline as dl
+
+RPM = 30.0 / math.pi
+
+
+class SimulationFailure(RuntimeError):
+    """The plant left its valid range; the message says where and why."""
+
+
+@dataclass
+class SimulationResult:
+    """What a run produced: the recorder (rows up to the last tick), status and timing."""
+
+    model: CoupledModel
+    recorder: Recorder
+    status: str  # "completed" | "failed"
+    reason: str
+    wall_time_s: float
+    dt_s: float
+
+    @property
+    def simulated_s(self) -> float:
+        return self.recorder.n * self.dt_s
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.simulated_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+
+ProgressFn = Callable[[float, float, float], None]  # (simulated s, total s, wall s)
+
+
+def simulate(model: CoupledModel, progress: ProgressFn | None = None, progress_every_s: float = 5.0) -> SimulationResult:
+    """Run the coupled model over its cycle (or the run's ``duration_s``)."""
+    cfg = model.run.config
+    cycle = model.cycle
+    engine = model.engine
+    vehicle = model.vehicle
+    ecu = model.ecu
+    driver = model.driver
+    buses = model.buses
+    bnd, drv, sen, act = buses.boundary, buses.driver, buses.sensor, buses.actuator
+    dt = float(ecu.params.task_period_s)
+    t_end = cycle.duration_s if cfg.run.duration_s is None else min(cfg.run.duration_s, cycle.duration_s)
+    n_ticks = int(round(t_end / dt)) + 1
+    n_sub = vehicle.n_substeps(dt)
+    recorder = Recorder(n_ticks, dt, buses, vehicle)
+    stall_rpm = engine.params.stall_speed_rpm
+
+    model.boundary.apply(bnd)
+    vehicle.set_air_density(bnd.p_ambient_Pa / (287.05 * bnd.T_ambient_K))
+    engine.start(engine.idle_speed_rpm)
+    vehicle.start_idling(engine.idle_speed_rpm / RPM)
+    t_grid = np.arange(n_ticks) * dt
+    v_target = cycle.speed_at(t_grid)
+
+    fuel_kg = 0.0
+    status, reason = "completed", ""
+    wall0 = time.perf_counter()
+    next_progress = progress_every_s
+    state = vehicle.state
+    k = 0
+    try:
+        for k in range(n_ticks):
+            t = k * dt
+            omega_e = state[dl.ST_OMEGA_E]
+            sen.t_s = t
+            vehicle.publish(sen)
+            engine.publish(sen, omega_e)
+            drv.v_target_mps = v_target[k]
+            driver.step(dt, t, sen, drv)
+            ecu.step(dt, sen, drv, act)
+            recorder.record(k, fuel_kg)
+            if k == n_ticks - 1:
+                break
+            T = engine.step(dt, n_sub, omega_e, act, bnd)
+            vehicle.step(T, drv.pedal_clutch, int(drv.gear), drv.pedal_brake, bnd.slope_rad, dt)
+            fuel_kg += engine.m_dot_fuel_kg_s * dt
+            n_new = state[dl.ST_OMEGA_E] * RPM
+            if not math.isfinite(n_new) or not math.isfinite(state[dl.ST_V]):
+                raise SimulationFailure(f"non-finite plant state at t = {t + dt:.2f} s")
+            if n_new < stall_rpm:
+                raise SimulationFailure(
+                    f"engine stalled at t = {t + dt:.2f} s (speed {n_new:.0f} 1/min < stall speed"
+                    f" {stall_rpm:.0f} 1/min, gear {int(drv.gear)}, clutch pedal {drv.pedal_clutch:.2f})"
+                )
+            if progress is not None and t >= next_progress:
+                progress(t, t_end, time.perf_counter() - wall0)
+                next_progress += progress_every_s
+    except SimulationFailure as exc:
+        status, reason = "failed", str(exc)
+        recorder.truncate(k + 1)
+    wall = time.perf_counter() - wall0
+    if progress is not None:
+        progress(recorder.n * dt, t_end, wall)
+    return SimulationResult(model, recorder, status, reason, wall, dt)

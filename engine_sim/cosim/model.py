@@ -1,0 +1,125 @@
+"""Building the coupled model from a validated run: registry factories in a fixed order."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from engine_sim.config import ConfigError
+from engine_sim.config.schema import LoadedRun, RunConfig
+from engine_sim.signals import Buses, check_wiring, WiringError
+
+#: Build order: each factory may use what was built before it (through the context).
+BUILD_ORDER = ("cycle", "engine", "vehicle", "ecu", "driver", "nox_co", "hc", "aftertreatment")
+
+
+@dataclass
+class BuildContext:
+    """What a factory may see: the run configuration and the models built so far."""
+
+    config: RunConfig
+    built: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def cycle(self):
+        return self.built["cycle"].cycle
+
+    @property
+    def engine(self):
+        return self.built["engine"]
+
+    @property
+    def vehicle(self):
+        return self.built["vehicle"]
+
+    @property
+    def ecu(self):
+        return self.built["ecu"]
+
+
+class BoundaryModel:
+    """Constant boundary conditions from ``run.boundary`` (thesis table 3.1)."""
+
+    reads: tuple[str, ...] = ()
+    writes = ("boundary.p_ambient_Pa", "boundary.T_ambient_K", "boundary.slope_rad",
+              "boundary.torque_aux_Nm", "boundary.T_coolant_K", "boundary.T_oil_K",
+              "boundary.T_intake_air_K")
+
+    def __init__(self, config: RunConfig):
+        self.b = config.run.boundary
+
+    def apply(self, bus) -> None:
+        b = self.b
+        bus.p_ambient_Pa = b.ambient_pressure_Pa
+        bus.T_ambient_K = b.ambient_temperature_K
+        bus.slope_rad = b.slope_rad
+        bus.torque_aux_Nm = b.auxiliary_torque_Nm
+        bus.T_coolant_K = b.coolant_temperature_K
+        bus.T_oil_K = b.oil_temperature_K
+        bus.T_intake_air_K = b.intake_air_temperature_K
+
+
+class CosimClock:
+    """The master loop's own contribution to the buses."""
+
+    reads: tuple[str, ...] = ()
+    writes = ("sensor.t_s",)
+
+
+@dataclass
+class CoupledModel:
+    """All sub-models of one run, their buses and the models' citations."""
+
+    run: LoadedRun
+    models: dict[str, Any]
+    boundary: BoundaryModel
+    buses: Buses
+
+    @property
+    def cycle(self):
+        return self.models["cycle"].cycle
+
+    @property
+    def engine(self):
+        return self.models["engine"]
+
+    @property
+    def vehicle(self):
+        return self.models["vehicle"]
+
+    @property
+    def ecu(self):
+        return self.models["ecu"]
+
+    @property
+    def driver(self):
+        return self.models["driver"]
+
+    def model_names(self) -> dict[str, str]:
+        return {kind: choice.entry.name for kind, choice in self.run.models.items()}
+
+
+def build_coupled_model(run: LoadedRun) -> CoupledModel:
+    """Build every sub-model through the registry and check the signal wiring.
+
+    A factory's ValueError (an inconsistency found while building) becomes a ConfigError
+    located at the model's section.
+    """
+    ctx = BuildContext(run.config)
+    for kind in BUILD_ORDER:
+        choice = run.models[kind]
+        try:
+            ctx.built[kind] = choice.entry.factory(choice.params, ctx)
+        except ValueError as exc:
+            file, line = run.source.locate(choice.path)
+            raise ConfigError(str(exc), file=file, line=line, path=".".join(choice.path)) from None
+    boundary = BoundaryModel(run.config)
+    parts = [("run.boundary", boundary.reads, boundary.writes), ("cosim", CosimClock.reads, CosimClock.writes)]
+    for kind in BUILD_ORDER:
+        m = ctx.built[kind]
+        parts.append((f"{kind}.{run.models[kind].entry.name}", m.reads, m.writes))
+    try:
+        check_wiring(parts)
+    except WiringError as exc:
+        raise ConfigError(f"model wiring: {exc}", file=str(run.path)) from None
+    return CoupledModel(run, ctx.built, boundary, Buses.new())

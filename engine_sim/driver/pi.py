@@ -1,0 +1,265 @@
+"""Driver model ``pi``: speed tracking with pedals, clutch and gear lever.
+
+Longitudinal control (thesis 2.1.2; the usual structure of a cycle driver):
+
+    a_des = [v_t(t + T_p) - v_t(t)] / T_p + K_p (v_t - v) + K_i ∫ (v_t - v) dt
+    F_des = m_eq(gear) a_des + F_RL(v)                      (feed-forward + PI)
+    T_e   = F_des r / (i eta)  -> accelerator from the driver's notion of the engine's
+            torque range at this speed; below engine braking -> brake pedal.
+
+m_eq includes the rotating inertias reflected to the wheel; F_RL is the vehicle's road
+load. Pedal rates are limited. The integrator is frozen while the clutch is open.
+
+Clutch and gear (thesis fig 3.14): drive-away and crawling in first gear modulate the
+clutch pedal by engine speed (a characteristic clutch-pedal-vs-engine-speed curve, so the
+clutch bites harder as the engine speeds up); above the lock-up speed the pedal is
+released over a ramp. Shifts follow a fixed sequence (clutch down, neutral, gear in,
+clutch up) with the accelerator lifted. Gears come from the cycle's prescription (NEDC)
+or from a shift rule on engine speed with hysteresis and a minimum time in gear.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from engine_sim.maps import CurveSpec
+from engine_sim.registry import register
+
+RPM = 30.0 / math.pi  # rad/s -> 1/min
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ShiftRuleParams(_Strict):
+    upshift_rpm: CurveSpec = Field(description="x: accelerator 0..1, values: upshift engine speed [1/min]")
+    downshift_rpm: CurveSpec = Field(description="x: accelerator 0..1, values: downshift engine speed [1/min]")
+    min_time_in_gear_s: float = Field(ge=0)
+
+
+class ShiftParams(_Strict):
+    clutch_open_s: float = Field(gt=0, description="clutch pedal down")
+    neutral_s: float = Field(ge=0, description="lever through neutral")
+    clutch_close_s: float = Field(gt=0, description="clutch pedal up")
+
+
+class PiDriverParams(_Strict):
+    """Parameters of the ``pi`` driver."""
+
+    model: Literal["pi"] = "pi"
+    preview_s: float = Field(gt=0, le=5)
+    kp_per_s: float = Field(ge=0, description="acceleration per speed error [1/s]")
+    ki_per_s2: float = Field(ge=0)
+    integrator_limit_mps2: float = Field(gt=0)
+    accel_pedal_rate_per_s: float = Field(gt=0)
+    brake_pedal_rate_per_s: float = Field(gt=0)
+    standstill_brake_pedal: float = Field(ge=0, le=1)
+    launch_lead_s: float = Field(ge=0, description="look-ahead to start driving away")
+    gear_lead_s: float = Field(ge=0, description="look-ahead on prescribed gear changes")
+    gears: Literal["cycle", "shift_rule"] = "cycle"
+    shift_rule: ShiftRuleParams | None = None
+    shift: ShiftParams
+    clutch_vs_engine_speed: CurveSpec = Field(description="x: engine speed [1/min], values: clutch pedal 0..1")
+    clutch_lockup_rpm: float = Field(gt=0, description="in gear, synchronous speed above which the clutch is released")
+    clutch_release_s: float = Field(gt=0)
+    declutch_margin_rpm: float = Field(ge=0, description="clutch down when the synchronous speed falls below idle + this")
+
+    @model_validator(mode="after")
+    def _rule(self) -> "PiDriverParams":
+        if self.gears == "shift_rule" and self.shift_rule is None:
+            raise ValueError("shift_rule: required when gears is 'shift_rule'")
+        return self
+
+
+class PiDriver:
+    """Cycle driver: PI speed control with feed-forward, clutch and gear actuation."""
+
+    reads = ("driver.v_target_mps", "sensor.v_vehicle_mps", "sensor.n_engine_rpm")
+    writes = ("driver.pedal_accel", "driver.pedal_brake", "driver.pedal_clutch", "driver.gear")
+
+    def __init__(self, params: PiDriverParams, cycle, vehicle, engine, use_cycle_gears: bool):
+        self.params = params
+        self.cycle = cycle
+        self.vehicle = vehicle
+        self.engine = engine
+        self.use_cycle_gears = use_cycle_gears
+        self.n_gears = vehicle.n_gears
+        self._cl_x = np.asarray(params.clutch_vs_engine_speed.x, float)
+        self._cl_y = np.asarray(params.clutch_vs_engine_speed.values, float)
+        if params.shift_rule is not None:
+            self._up = (np.asarray(params.shift_rule.upshift_rpm.x, float), np.asarray(params.shift_rule.upshift_rpm.values, float))
+            self._dn = (np.asarray(params.shift_rule.downshift_rpm.x, float), np.asarray(params.shift_rule.downshift_rpm.values, float))
+        self.integ = 0.0
+        self.accel = 0.0
+        self.brake = 0.0
+        self.clutch = 1.0
+        self.gear = 0
+        self.target_gear = 0
+        self.shift_phase = 0  # 0 none, 1 clutch down, 2 neutral, 3 clutch up
+        self.shift_timer = 0.0
+        self.time_in_gear = 0.0
+        self.release_from = 0.0
+        self.releasing = False
+        r = vehicle.params.wheel.rolling_radius_m
+        self._r = r
+        self._meq = [vehicle.equivalent_mass_kg(g) for g in range(self.n_gears + 1)]
+
+    # --- gear selection --------------------------------------------------------------
+    def _sync_rpm(self, v: float, gear: int) -> float:
+        return self.vehicle.engine_speed_in_gear_rad_s(v, gear) * RPM
+
+    def _wanted_gear(self, t: float, v: float, v_t_future: float, n_e: float) -> int:
+        P = self.params
+        if self.use_cycle_gears:
+            g = int(self.cycle.gear_at(t + P.gear_lead_s))
+            return min(g, self.n_gears)
+        # shift rule
+        if v_t_future < 0.1 and v < 0.3:
+            return 0
+        g = self.gear if self.gear > 0 else 1
+        if self.time_in_gear < P.shift_rule.min_time_in_gear_s:
+            return g
+        up = float(np.interp(self.accel, *self._up))
+        dn = float(np.interp(self.accel, *self._dn))
+        n_g = self._sync_rpm(v, g)
+        if g < self.n_gears and n_g > up and self._sync_rpm(v, g + 1) > dn + 150.0:
+            return g + 1
+        if g > 1 and n_g < dn:
+            return g - 1
+        return g
+
+    # --- main step -------------------------------------------------------------------
+    def step(self, dt: float, t: float, sensor, driver) -> None:
+        P = self.params
+        v = sensor.v_vehicle_mps
+        n_e = sensor.n_engine_rpm
+        v_t = self.cycle.speed_at(t)
+        v_prev = self.cycle.speed_at(t + P.preview_s)
+        v_launch = self.cycle.speed_at(t + P.launch_lead_s)
+        idle = self.engine.idle_speed_rpm
+
+        # --- gear lever and clutch -----------------------------------------------------
+        wanted = self._wanted_gear(t, v, v_launch, n_e)
+        standing = v < 0.05 and v_launch < 0.01
+        if self.shift_phase == 0 and wanted != self.gear:
+            self.shift_phase = 1
+            self.shift_timer = 0.0
+            self.target_gear = wanted
+        clutch_cmd = self.clutch
+        accel_allowed = True
+        if self.shift_phase == 1:
+            self.shift_timer += dt
+            clutch_cmd = min(1.0, self.clutch + dt / P.shift.clutch_open_s)
+            accel_allowed = False
+            if self.shift_timer >= P.shift.clutch_open_s:
+                self.shift_phase, self.shift_timer = 2, 0.0
+                self.gear = 0
+        elif self.shift_phase == 2:
+            self.shift_timer += dt
+            clutch_cmd = 1.0
+            accel_allowed = False
+            if self.shift_timer >= P.shift.neutral_s:
+                self.gear = self.target_gear
+                self.time_in_gear = 0.0
+                self.shift_phase, self.shift_timer = 3, 0.0
+                self.releasing = True
+                self.release_from = 1.0
+        if self.shift_phase == 3 or self.shift_phase == 0:
+            if self.shift_phase == 3:
+                self.shift_timer += dt
+                if self.shift_timer >= P.shift.clutch_close_s:
+                    self.shift_phase = 0
+            clutch_cmd = self._clutch_in_gear(dt, v, v_launch, n_e, idle, standing)
+        self.time_in_gear += dt
+
+        # --- longitudinal control -----------------------------------------------------
+        err = v_t - v
+        a_ff = (v_prev - v_t) / P.preview_s
+        clutch_closed = self.gear > 0 and clutch_cmd < 0.5
+        if clutch_closed and not standing:
+            self.integ = min(max(self.integ + P.ki_per_s2 * err * dt, -P.integrator_limit_mps2), P.integrator_limit_mps2)
+        a_des = a_ff + P.kp_per_s * err + self.integ
+        g = self.gear
+        F_des = self._meq[g] * a_des + self.vehicle.road_load_N(v)
+        accel_cmd = 0.0
+        brake_cmd = 0.0
+        if standing:
+            brake_cmd = P.standstill_brake_pedal
+        elif g > 0 and clutch_cmd < 0.9:
+            i = self.vehicle.ratios[g]
+            eta = self.vehicle.eta[g]
+            T_drag = -self.engine.drag_torque_Nm(max(n_e, idle))
+            T_fl = self.engine.full_load_torque_Nm(max(n_e, idle))
+            F_engine_brake = T_drag * i * eta / self._r
+            if F_des >= F_engine_brake:
+                T_need = F_des * self._r / (i * eta) if F_des > 0 else F_des * self._r * eta / i
+                accel_cmd = (T_need - T_drag) / (T_fl - T_drag)
+            else:
+                brake_cmd = (F_engine_brake - F_des) * self._r / self.vehicle.params.brakes.max_torque_Nm
+        else:
+            # clutch open: only the brakes decelerate; the accelerator keeps the engine
+            # ready for the launch or the next gear
+            if F_des < 0.0:
+                brake_cmd = -F_des * self._r / self.vehicle.params.brakes.max_torque_Nm
+            elif self.gear == 1 and v_launch > 0.0:
+                i = self.vehicle.ratios[1]
+                T_need = F_des * self._r / (i * self.vehicle.eta[1])
+                T_drag = -self.engine.drag_torque_Nm(max(n_e, idle))
+                T_fl = self.engine.full_load_torque_Nm(max(n_e, idle))
+                accel_cmd = (T_need - T_drag) / (T_fl - T_drag)
+        if not accel_allowed:
+            accel_cmd = 0.0
+        accel_cmd = min(max(accel_cmd, 0.0), 1.0)
+        brake_cmd = min(max(brake_cmd, 0.0), 1.0)
+        ra = P.accel_pedal_rate_per_s * dt
+        rb = P.brake_pedal_rate_per_s * dt
+        self.accel += min(max(accel_cmd - self.accel, -ra), ra)
+        self.brake += min(max(brake_cmd - self.brake, -rb), rb)
+        self.clutch = clutch_cmd
+
+        driver.pedal_accel = self.accel
+        driver.pedal_brake = self.brake
+        driver.pedal_clutch = self.clutch
+        driver.gear = float(self.gear)
+
+    def _clutch_in_gear(self, dt, v, v_launch, n_e, idle, standing) -> float:
+        """Clutch pedal with a gear engaged (or in neutral) outside a shift."""
+        P = self.params
+        g = self.gear
+        if g == 0:
+            return 0.0  # neutral: clutch released, engine idles
+        n_sync = self._sync_rpm(v, g)
+        if standing:
+            self.releasing = False
+            return 1.0  # in gear at rest: pedal down
+        if g <= 2 and n_sync < P.clutch_lockup_rpm and v_launch > 0.0:
+            # drive-away / crawling: clutch modulated by engine speed
+            self.releasing = True
+            self.release_from = float(np.interp(n_e, self._cl_x, self._cl_y))
+            return self.release_from
+        if n_sync < idle + P.declutch_margin_rpm:
+            self.releasing = False
+            return min(1.0, self.clutch + dt / P.shift.clutch_open_s)
+        if self.releasing:
+            c = self.clutch - dt * max(self.release_from, 0.2) / P.clutch_release_s
+            if c <= 0.0:
+                self.releasing = False
+                c = 0.0
+            return c
+        return 0.0
+
+
+@register("driver", "pi", PiDriverParams,
+          "PI speed tracking with preview feed-forward, clutch by engine speed, prescribed or rule-based gears")
+def build_pi_driver(params: PiDriverParams, ctx) -> PiDriver:
+    use_cycle = params.gears == "cycle"
+    if use_cycle and ctx.cycle.gear is None:
+        raise ValueError(
+            f"driver.gears: cycle '{ctx.cycle.name}' prescribes no gears; set gears: shift_rule"
+        )
+    return PiDriver(params, ctx.cycle, ctx.vehicle, ctx.engine, use_cycle)

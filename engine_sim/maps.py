@@ -1,0 +1,193 @@
+"""Calibration curves and maps: breakpoints plus values, linear interpolation with clamping.
+
+Shared by ECU calibration data and engine data. A :class:`Curve` is y(x) on a strictly
+increasing axis; a :class:`Map2D` is z(x, y) on two strictly increasing axes, values
+stored row per x breakpoint (``values[i][j]`` belongs to ``x[i]``, ``y[j]``), the layout
+of a calibration tool's map editor. Outside the axes the edge value is held (clamping),
+as ECU map look-ups do.
+
+The look-ups are compiled (Numba) so that they cost well under a microsecond inside the
+10 ms task and inside compiled plant kernels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numba import njit
+from pydantic import BaseModel, ConfigDict, model_validator
+
+
+@njit(cache=True)
+def interp1_clamped(x_axis, y_values, x):
+    """Linear interpolation of a curve with edge clamping.
+
+    Parameters
+    ----------
+    x_axis : 1-D float64 array, strictly increasing [any unit]
+    y_values : 1-D float64 array, same length [any unit]
+    x : query point [unit of x_axis]
+
+    Returns
+    -------
+    float : y(x), held at the first/last value outside the axis.
+    """
+    n = x_axis.shape[0]
+    if x <= x_axis[0]:
+        return y_values[0]
+    if x >= x_axis[n - 1]:
+        return y_values[n - 1]
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if x_axis[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    w = (x - x_axis[lo]) / (x_axis[hi] - x_axis[lo])
+    return y_values[lo] + w * (y_values[hi] - y_values[lo])
+
+
+@njit(cache=True)
+def _bracket(axis, v):
+    n = axis.shape[0]
+    if v <= axis[0]:
+        return 0, 0.0
+    if v >= axis[n - 1]:
+        return n - 2, 1.0
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if axis[mid] <= v:
+            lo = mid
+        else:
+            hi = mid
+    return lo, (v - axis[lo]) / (axis[hi] - axis[lo])
+
+
+@njit(cache=True)
+def interp2_clamped(x_axis, y_axis, z_values, x, y):
+    """Bilinear interpolation of a map with edge clamping.
+
+    Parameters
+    ----------
+    x_axis : 1-D float64 array (length nx >= 2), strictly increasing
+    y_axis : 1-D float64 array (length ny >= 2), strictly increasing
+    z_values : 2-D float64 array (nx, ny), ``z_values[i, j] = z(x_axis[i], y_axis[j])``
+    x, y : query point
+
+    Returns
+    -------
+    float : z(x, y) by bilinear interpolation; edges held outside the axes.
+    """
+    i, wx = _bracket(x_axis, x)
+    j, wy = _bracket(y_axis, y)
+    z00 = z_values[i, j]
+    z01 = z_values[i, j + 1]
+    z10 = z_values[i + 1, j]
+    z11 = z_values[i + 1, j + 1]
+    return (1.0 - wx) * ((1.0 - wy) * z00 + wy * z01) + wx * ((1.0 - wy) * z10 + wy * z11)
+
+
+def _check_axis(name: str, axis: Sequence[float]) -> None:
+    if len(axis) < 2:
+        raise ValueError(f"{name}: an axis needs at least 2 breakpoints (got {len(axis)})")
+    for k in range(1, len(axis)):
+        if not axis[k] > axis[k - 1]:
+            raise ValueError(
+                f"{name}: axis must be strictly increasing ({axis[k]:g} after {axis[k - 1]:g}"
+                f" at index {k})"
+            )
+
+
+class CurveSpec(BaseModel):
+    """YAML form of a curve: ``{x: [...], values: [...]}`` (axis units in the owner's key)."""
+
+    model_config = ConfigDict(extra="forbid")
+    x: list[float]
+    values: list[float]
+
+    @model_validator(mode="after")
+    def _check(self) -> "CurveSpec":
+        _check_axis("x", self.x)
+        if len(self.values) != len(self.x):
+            raise ValueError(
+                f"values: expected {len(self.x)} values (one per x breakpoint), got {len(self.values)}"
+            )
+        return self
+
+    def build(self) -> "Curve":
+        return Curve(np.asarray(self.x, dtype=np.float64), np.asarray(self.values, dtype=np.float64))
+
+
+class MapSpec(BaseModel):
+    """YAML form of a map: ``{x: [...], y: [...], values: [[...], ...]}``, one row per x."""
+
+    model_config = ConfigDict(extra="forbid")
+    x: list[float]
+    y: list[float]
+    values: list[list[float]]
+
+    @model_validator(mode="after")
+    def _check(self) -> "MapSpec":
+        _check_axis("x", self.x)
+        _check_axis("y", self.y)
+        if len(self.values) != len(self.x):
+            raise ValueError(
+                f"values: expected {len(self.x)} rows (one per x breakpoint), got {len(self.values)}"
+            )
+        for i, row in enumerate(self.values):
+            if len(row) != len(self.y):
+                raise ValueError(
+                    f"values: row {i} has {len(row)} values, expected {len(self.y)} (one per y breakpoint)"
+                )
+        return self
+
+    def build(self) -> "Map2D":
+        return Map2D(
+            np.asarray(self.x, dtype=np.float64),
+            np.asarray(self.y, dtype=np.float64),
+            np.asarray(self.values, dtype=np.float64),
+        )
+
+
+@dataclass(frozen=True)
+class Curve:
+    """A 1-D calibration curve y(x), linear between breakpoints, clamped outside."""
+
+    x: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self) -> None:
+        _check_axis("x", list(self.x))
+        if self.values.shape != self.x.shape:
+            raise ValueError("values must have the shape of x")
+
+    def __call__(self, x: float) -> float:
+        return interp1_clamped(self.x, self.values, float(x))
+
+    def eval_array(self, x: np.ndarray) -> np.ndarray:
+        """Vectorised look-up (NumPy) of many points."""
+        return np.interp(np.asarray(x, dtype=np.float64), self.x, self.values)
+
+
+@dataclass(frozen=True)
+class Map2D:
+    """A 2-D calibration map z(x, y), bilinear between breakpoints, clamped outside."""
+
+    x: np.ndarray
+    y: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self) -> None:
+        _check_axis("x", list(self.x))
+        _check_axis("y", list(self.y))
+        if self.values.shape != (self.x.size, self.y.size):
+            raise ValueError(f"values must have shape {(self.x.size, self.y.size)}")
+
+    def __call__(self, x: float, y: float) -> float:
+        return interp2_clamped(self.x, self.y, self.values, float(x), float(y))

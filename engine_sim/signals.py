@@ -1,0 +1,160 @@
+"""The signal buses: the contract between cycle, driver, ECU and plant.
+
+Four buses, each a small object with one attribute per signal (``__slots__``, plain
+floats: cheap to read and write in the 10 ms task):
+
+- :class:`BoundaryBus` — inputs from outside the vehicle (ambient state, road slope,
+  auxiliary torque; thesis table 3.1 lists them as profiles or constants).
+- :class:`SensorBus` — what the plant reports (what a production car's sensors see;
+  engine quantities averaged per working cycle where a production sensor would be).
+- :class:`DriverBus` — pedals, gear lever and the cycle's target speed.
+- :class:`ActuatorBus` — what the ECU commands the engine to do.
+
+Every signal is declared once in :data:`SIGNALS` with its SI unit; sub-models declare
+which ``bus.signal`` names they read and write, and :func:`check_wiring` verifies before
+a run that every signal read is produced by some model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One signal on a bus: name (SI unit suffix), unit text, meaning, default value."""
+
+    bus: str
+    name: str
+    unit: str
+    description: str
+    default: float = 0.0
+
+    @property
+    def key(self) -> str:
+        return f"{self.bus}.{self.name}"
+
+
+def _s(bus: str, name: str, unit: str, description: str, default: float = 0.0) -> Signal:
+    return Signal(bus, name, unit, description, default)
+
+
+SIGNALS: tuple[Signal, ...] = (
+    # boundary conditions
+    _s("boundary", "p_ambient_Pa", "Pa", "ambient pressure", 101325.0),
+    _s("boundary", "T_ambient_K", "K", "ambient temperature", 298.15),
+    _s("boundary", "slope_rad", "rad", "road slope angle, positive uphill", 0.0),
+    _s("boundary", "torque_aux_Nm", "N*m", "auxiliary torque drawn from the crankshaft", 0.0),
+    _s("boundary", "T_coolant_K", "K", "coolant temperature (profile or thermal model)", 363.15),
+    _s("boundary", "T_oil_K", "K", "oil temperature (profile or thermal model)", 363.15),
+    _s("boundary", "T_intake_air_K", "K", "intake air temperature after the intercooler", 308.15),
+    # driver and cycle
+    _s("driver", "v_target_mps", "m/s", "target speed of the driving cycle"),
+    _s("driver", "pedal_accel", "1", "accelerator pedal position, 0 released .. 1 floored"),
+    _s("driver", "pedal_brake", "1", "brake pedal position, 0 .. 1"),
+    _s("driver", "pedal_clutch", "1", "clutch pedal position, 0 released (engaged) .. 1 depressed", 1.0),
+    _s("driver", "gear", "1", "selected gear, 0 = neutral"),
+    # sensors (plant -> ECU and driver)
+    _s("sensor", "t_s", "s", "simulated time"),
+    _s("sensor", "v_vehicle_mps", "m/s", "vehicle speed"),
+    _s("sensor", "a_vehicle_mps2", "m/s^2", "vehicle acceleration"),
+    _s("sensor", "n_engine_rpm", "1/min", "engine speed"),
+    _s("sensor", "torque_engine_Nm", "N*m", "engine brake torque at the crankshaft"),
+    _s("sensor", "m_dot_air_kg_s", "kg/s", "air mass flow into the engine (air-mass sensor)"),
+    _s("sensor", "m_dot_fuel_kg_s", "kg/s", "fuel mass flow injected"),
+    _s("sensor", "p_manifold_Pa", "Pa", "intake manifold pressure", 101325.0),
+    _s("sensor", "lambda_sensed", "1", "air-fuel equivalence ratio at the lambda sensor", 1.0),
+    _s("sensor", "T_exhaust_K", "K", "exhaust gas temperature before the catalyst", 600.0),
+    _s("sensor", "clutch_slip_rpm", "1/min", "speed difference across the clutch"),
+    # actuators (ECU -> engine)
+    _s("actuator", "torque_request_Nm", "N*m", "engine brake torque requested by the ECU"),
+    _s("actuator", "fuel_cut", "1", "1 = injection cut off (overrun or limiter), 0 = fired"),
+    _s("actuator", "lambda_target", "1", "target air-fuel equivalence ratio", 1.0),
+)
+
+SIGNAL_BY_KEY: dict[str, Signal] = {s.key: s for s in SIGNALS}
+
+
+def _bus_names(bus: str) -> tuple[str, ...]:
+    return tuple(s.name for s in SIGNALS if s.bus == bus)
+
+
+class _Bus:
+    """Base of the buses: one float attribute per declared signal, set to its default."""
+
+    __slots__: tuple[str, ...] = ()
+    BUS = ""
+
+    def __init__(self) -> None:
+        for s in SIGNALS:
+            if s.bus == self.BUS:
+                setattr(self, s.name, s.default)
+
+    def as_dict(self) -> dict[str, float]:
+        return {name: getattr(self, name) for name in self.__slots__}
+
+
+class BoundaryBus(_Bus):
+    BUS = "boundary"
+    __slots__ = _bus_names("boundary")
+
+
+class DriverBus(_Bus):
+    BUS = "driver"
+    __slots__ = _bus_names("driver")
+
+
+class SensorBus(_Bus):
+    BUS = "sensor"
+    __slots__ = _bus_names("sensor")
+
+
+class ActuatorBus(_Bus):
+    BUS = "actuator"
+    __slots__ = _bus_names("actuator")
+
+
+@dataclass
+class Buses:
+    """The four buses of one coupled run."""
+
+    boundary: BoundaryBus
+    driver: DriverBus
+    sensor: SensorBus
+    actuator: ActuatorBus
+
+    @classmethod
+    def new(cls) -> "Buses":
+        return cls(BoundaryBus(), DriverBus(), SensorBus(), ActuatorBus())
+
+
+class WiringError(ValueError):
+    """A signal is read by a model but written by none, or a name is not on any bus."""
+
+
+def check_wiring(models: Iterable[tuple[str, Iterable[str], Iterable[str]]]) -> None:
+    """Check that every signal a model reads is produced by some model.
+
+    Parameters
+    ----------
+    models : iterable of (model label, reads, writes); reads/writes are ``bus.signal`` keys.
+
+    Raises
+    ------
+    WiringError
+        Naming the first signal that is read but produced by no model, or unknown.
+    """
+    models = [(label, tuple(r), tuple(w)) for label, r, w in models]
+    produced: dict[str, str] = {}
+    for label, _reads, writes in models:
+        for key in writes:
+            if key not in SIGNAL_BY_KEY:
+                raise WiringError(f"{label} writes '{key}', which is not a declared signal")
+            produced.setdefault(key, label)
+    for label, reads, _writes in models:
+        for key in reads:
+            if key not in SIGNAL_BY_KEY:
+                raise WiringError(f"{label} reads '{key}', which is not a declared signal")
+            if key not in produced:
+                raise WiringError(f"'{key}' is needed by {label} but produced by no model")

@@ -1,0 +1,235 @@
+"""Vehicle model ``longitudinal``: parameters, clutch characteristic and the driveline state.
+
+Thesis section 3.4 (eqs 3.34–3.42): clutch, gearbox with ratios, efficiencies and
+inertias, final drive, tires with slip and friction limit, rolling resistance, drag,
+slope, brakes, body equilibrium; road load alternatively from coast-down coefficients.
+The dynamics are integrated by the compiled kernel in :mod:`.driveline`.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from engine_sim.maps import CurveSpec
+from engine_sim.registry import register
+from engine_sim.vehicle import driveline as dl
+from engine_sim.vehicle.resistances import G_MPS2, air_density_kg_m3
+from engine_sim.vehicle.tire import longitudinal_slip, slip_for_force
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class WheelParams(_Strict):
+    rolling_radius_m: float = Field(gt=0.1, lt=1.0)
+    inertia_kg_m2: float = Field(gt=0, lt=50, description="all wheels + hubs + brake discs")
+    slip_stiffness: float = Field(gt=1, lt=100, description="C_x: force per unit slip per unit load")
+    friction_coefficient: float = Field(gt=0, le=2.0)
+    driven_axle_load_share: float = Field(gt=0, le=1.0)
+
+
+class PhysicalRoadLoad(_Strict):
+    model: Literal["physical"] = "physical"
+    rolling_coefficient: float = Field(ge=0, lt=0.05)
+    drag_coefficient: float = Field(gt=0, lt=1.5)
+    frontal_area_m2: float = Field(gt=0.5, lt=10)
+
+
+class CoastdownRoadLoad(_Strict):
+    model: Literal["coastdown"]
+    f0_N: float = Field(ge=0)
+    f1_N_s_per_m: float = Field(ge=0)
+    f2_N_s2_per_m2: float = Field(ge=0)
+
+
+class GearboxParams(_Strict):
+    ratios: list[float] = Field(min_length=1, max_length=10)
+    efficiencies: list[float]
+    input_inertias_kg_m2: list[float]
+    neutral_inertia_kg_m2: float = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _lengths(self) -> "GearboxParams":
+        n = len(self.ratios)
+        for name in ("efficiencies", "input_inertias_kg_m2"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"{name}: expected {n} values (one per gear in 'ratios'), got {len(getattr(self, name))}")
+        if any(r <= 0 for r in self.ratios):
+            raise ValueError("ratios: every gear ratio must be > 0")
+        if any(not (0.5 < e <= 1.0) for e in self.efficiencies):
+            raise ValueError("efficiencies: each must lie in (0.5, 1]")
+        if any(j <= 0 for j in self.input_inertias_kg_m2):
+            raise ValueError("input_inertias_kg_m2: each must be > 0")
+        return self
+
+
+class FinalDriveParams(_Strict):
+    ratio: float = Field(gt=1, lt=10)
+    efficiency: float = Field(gt=0.5, le=1.0)
+
+
+class ClutchParams(_Strict):
+    max_torque_Nm: float = Field(gt=0, description="friction torque capacity, pedal released")
+    capacity_vs_pedal: CurveSpec = Field(description="x: pedal 0..1, values: capacity share 0..1")
+
+    @model_validator(mode="after")
+    def _shape(self) -> "ClutchParams":
+        v = self.capacity_vs_pedal.values
+        if any(c < 0 or c > 1 for c in v):
+            raise ValueError("capacity_vs_pedal.values: shares must lie in [0, 1]")
+        return self
+
+
+class DamperParams(_Strict):
+    stiffness_Nm_per_rad: float = Field(gt=0)
+    damping_Nm_s_per_rad: float = Field(ge=0)
+    secondary_inertia_kg_m2: float = Field(gt=0)
+
+
+class BrakeParams(_Strict):
+    max_torque_Nm: float = Field(gt=0, description="sum over all wheels at full pedal")
+
+
+class VehicleParams(_Strict):
+    """Parameters of the ``longitudinal`` vehicle model."""
+
+    model: Literal["longitudinal"] = "longitudinal"
+    mass_kg: float = Field(gt=100, lt=40000, description="test mass (body incl. wheels, driver, load)")
+    wheel: WheelParams
+    road_load: PhysicalRoadLoad | CoastdownRoadLoad = Field(discriminator="model")
+    gearbox: GearboxParams
+    final_drive: FinalDriveParams
+    clutch: ClutchParams
+    damper: DamperParams
+    brakes: BrakeParams
+    driveline_inertia_kg_m2: float = Field(gt=0, description="differential + drive shafts, at the wheels")
+    step_s: float = Field(default=1e-3, gt=1e-5, le=1e-2, description="driveline integration step")
+
+
+class LongitudinalVehicle:
+    """Driveline and body of a vehicle with a manual gearbox.
+
+    Holds the flat state/parameter arrays for the compiled kernel and the few derived
+    numbers the driver and the recorder need.
+    """
+
+    reads = ("driver.pedal_brake", "driver.pedal_clutch", "driver.gear", "boundary.slope_rad",
+             "boundary.p_ambient_Pa", "boundary.T_ambient_K")
+    writes = ("sensor.v_vehicle_mps", "sensor.a_vehicle_mps2", "sensor.clutch_slip_rpm")
+
+    def __init__(self, params: VehicleParams, engine_inertia_kg_m2: float):
+        self.params = params
+        P = params
+        self.n_gears = len(P.gearbox.ratios)
+        self.ratios = np.concatenate(([0.0], np.asarray(P.gearbox.ratios) * P.final_drive.ratio))
+        self.eta = np.concatenate(([1.0], np.asarray(P.gearbox.efficiencies) * P.final_drive.efficiency))
+        self.J_gear = np.concatenate(([P.gearbox.neutral_inertia_kg_m2], np.asarray(P.gearbox.input_inertias_kg_m2)))
+        cap = P.clutch.capacity_vs_pedal.build()
+        self._cap_x, self._cap_y = cap.x, cap.values
+        self.p = np.zeros(dl.N_PARAM)
+        self.p[dl.PA_J_E] = engine_inertia_kg_m2
+        self.p[dl.PA_J_S] = P.damper.secondary_inertia_kg_m2
+        self.p[dl.PA_J_W] = P.wheel.inertia_kg_m2 + P.driveline_inertia_kg_m2
+        self.p[dl.PA_MASS] = P.mass_kg
+        self.p[dl.PA_R_WHEEL] = P.wheel.rolling_radius_m
+        self.p[dl.PA_K_DAMPER] = P.damper.stiffness_Nm_per_rad
+        self.p[dl.PA_C_DAMPER] = P.damper.damping_Nm_s_per_rad
+        self.p[dl.PA_MU] = P.wheel.friction_coefficient
+        self.p[dl.PA_FZ_DRIVEN] = P.mass_kg * G_MPS2 * P.wheel.driven_axle_load_share
+        rl = P.road_load
+        if isinstance(rl, CoastdownRoadLoad):
+            self.p[dl.PA_COASTDOWN] = 1.0
+            self.p[dl.PA_F0] = rl.f0_N
+            self.p[dl.PA_F1] = rl.f1_N_s_per_m
+            self.p[dl.PA_F2] = rl.f2_N_s2_per_m2
+        else:
+            self.p[dl.PA_C_ROLL] = rl.rolling_coefficient
+            self.set_air_density(air_density_kg_m3(101325.0, 298.15))
+        self.state = np.zeros(dl.N_STATE)
+        self.state[dl.ST_CLUTCH_LOCKED] = 0.0
+        self.state[dl.ST_TIRE_LOCKED] = 1.0
+        self._torque_buf: dict[int, np.ndarray] = {}
+
+    # --- derived quantities ---------------------------------------------------------
+    def set_air_density(self, rho_kg_m3: float) -> None:
+        rl = self.params.road_load
+        if isinstance(rl, PhysicalRoadLoad):
+            self.p[dl.PA_DRAG] = 0.5 * rho_kg_m3 * rl.frontal_area_m2 * rl.drag_coefficient
+
+    def road_load_N(self, v_mps: float, slope_rad: float = 0.0) -> float:
+        """Steady road load at speed v (rolling/f0 + drag + slope) [N]."""
+        p = self.p
+        m = p[dl.PA_MASS]
+        a = abs(v_mps)
+        if p[dl.PA_COASTDOWN] > 0.5:
+            f = p[dl.PA_F0] * np.cos(slope_rad) + p[dl.PA_F1] * a + p[dl.PA_F2] * a * a
+        else:
+            f = p[dl.PA_C_ROLL] * m * G_MPS2 * np.cos(slope_rad) + p[dl.PA_DRAG] * a * a
+        return float(f + m * G_MPS2 * np.sin(slope_rad))
+
+    def equivalent_mass_kg(self, gear: int) -> float:
+        """Body mass plus rotating inertias reflected to the wheel rim in ``gear`` [kg]."""
+        r = self.p[dl.PA_R_WHEEL]
+        J = self.p[dl.PA_J_W]
+        if gear > 0:
+            i = self.ratios[gear]
+            J += (self.J_gear[gear] + self.p[dl.PA_J_S] + self.p[dl.PA_J_E]) * i * i
+        return float(self.p[dl.PA_MASS] + J / (r * r))
+
+    def engine_speed_in_gear_rad_s(self, v_mps: float, gear: int) -> float:
+        return float(v_mps / self.p[dl.PA_R_WHEEL] * self.ratios[gear]) if gear > 0 else 0.0
+
+    def clutch_capacity_Nm(self, pedal_clutch: float) -> float:
+        share = np.interp(pedal_clutch, self._cap_x, self._cap_y)
+        return float(share * self.params.clutch.max_torque_Nm)
+
+    # --- state ----------------------------------------------------------------------
+    def start_idling(self, omega_engine_rad_s: float) -> None:
+        """Vehicle at rest, neutral, clutch engaged, engine idling."""
+        s = self.state
+        s[dl.ST_OMEGA_E] = s[dl.ST_OMEGA_S] = s[dl.ST_OMEGA_G] = omega_engine_rad_s
+        s[dl.ST_CLUTCH_LOCKED] = 1.0
+        s[dl.ST_TIRE_LOCKED] = 1.0
+        s[dl.ST_GEAR] = 0
+
+    @property
+    def omega_engine_rad_s(self) -> float:
+        return float(self.state[dl.ST_OMEGA_E])
+
+    @property
+    def v_mps(self) -> float:
+        return float(self.state[dl.ST_V])
+
+    def wheel_slip(self) -> float:
+        """Tire slip (eq 3.34): kinematic while spinning, from the force law while gripping."""
+        s = self.state
+        if s[dl.ST_TIRE_LOCKED] > 0.5:
+            return float(slip_for_force(s[dl.ST_F_TIRE], self.p[dl.PA_FZ_DRIVEN], self.params.wheel.slip_stiffness))
+        return float(longitudinal_slip(s[dl.ST_OMEGA_W], self.p[dl.PA_R_WHEEL], s[dl.ST_V]))
+
+    def step(self, T_engine_Nm: np.ndarray, pedal_clutch: float, gear: int, pedal_brake: float,
+             slope_rad: float, dt_s: float) -> None:
+        """Advance by dt_s (one ECU tick) with the engine torque per driveline step."""
+        n_sub = T_engine_Nm.shape[0]
+        dl.driveline_step(self.state, self.p, self.ratios, self.J_gear, self.eta, T_engine_Nm,
+                          self.clutch_capacity_Nm(pedal_clutch), int(gear),
+                          pedal_brake * self.params.brakes.max_torque_Nm, slope_rad, dt_s / n_sub, n_sub)
+
+    def n_substeps(self, dt_s: float) -> int:
+        return max(1, int(round(dt_s / self.params.step_s)))
+
+    def publish(self, sensor) -> None:
+        s = self.state
+        sensor.v_vehicle_mps = float(s[dl.ST_V])
+        sensor.a_vehicle_mps2 = float(s[dl.ST_ACCEL])
+        sensor.clutch_slip_rpm = float((s[dl.ST_OMEGA_S] - s[dl.ST_OMEGA_G]) * 30.0 / np.pi)
+
+
+@register("vehicle", "longitudinal", VehicleParams,
+          "manual-gearbox car: damper, clutch, gearbox, tires with slip, road load (thesis 3.4)")
+def build_longitudinal(params: VehicleParams, ctx) -> LongitudinalVehicle:
+    return LongitudinalVehicle(params, ctx.engine.inertia_kg_m2)
