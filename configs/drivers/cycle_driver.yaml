@@ -20,3 +20,4 @@ clutch_vs_engine_speed:        # drive-away: clutch pedal vs engine speed (thesi
 clutch_lockup_rpm: 1050        # in 1st/2nd gear, release the clutch once the road speed gives this
 clutch_release_s: 0.5
 declutch_margin_rpm: 100       # clutch down when the road speed falls below idle + this
+stop_time_constant_s: 0.6        # firm stop when the target is at rest

@@ -64,7 +64,7 @@ def simulate(model: CoupledModel, progress: ProgressFn | None = None, progress_e
     t_end = cycle.duration_s if cfg.run.duration_s is None else min(cfg.run.duration_s, cycle.duration_s)
     n_ticks = int(round(t_end / dt)) + 1
     n_sub = vehicle.n_substeps(dt)
-    recorder = Recorder(n_ticks, dt, buses, vehicle)
+    recorder = Recorder(n_ticks, dt, buses, vehicle, model.produced)
     stall_rpm = engine.params.stall_speed_rpm
 
     model.boundary.apply(bnd)

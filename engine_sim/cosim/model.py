@@ -74,6 +74,7 @@ class CoupledModel:
     models: dict[str, Any]
     boundary: BoundaryModel
     buses: Buses
+    produced: frozenset[str]  # bus.signal keys some model writes
 
     @property
     def cycle(self):
@@ -122,4 +123,5 @@ def build_coupled_model(run: LoadedRun) -> CoupledModel:
         check_wiring(parts)
     except WiringError as exc:
         raise ConfigError(f"model wiring: {exc}", file=str(run.path)) from None
-    return CoupledModel(run, ctx.built, boundary, Buses.new())
+    produced = frozenset(key for _label, _reads, writes in parts for key in writes)
+    return CoupledModel(run, ctx.built, boundary, Buses.new(), produced)

@@ -30,7 +30,7 @@ DRIVELINE_CHANNELS: tuple[tuple[int, str, str, str], ...] = (
 class Recorder:
     """Rows of bus signals and driveline states on the ECU grid."""
 
-    def __init__(self, n_ticks: int, dt_s: float, buses: Buses, vehicle):
+    def __init__(self, n_ticks: int, dt_s: float, buses: Buses, vehicle, produced: frozenset[str]):
         self.dt_s = dt_s
         self.n = 0
         self._capacity = n_ticks
@@ -39,6 +39,8 @@ class Recorder:
         self.units: list[str] = []
         self.descriptions: list[str] = []
         for s in SIGNALS:
+            if s.key not in produced:
+                continue  # a signal no model of this run writes is not recorded
             self._sources.append((getattr(buses, s.bus), s.name))
             self.names.append(s.name)
             self.units.append(s.unit)

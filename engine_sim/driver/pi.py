@@ -68,6 +68,7 @@ class PiDriverParams(_Strict):
     clutch_lockup_rpm: float = Field(gt=0, description="in gear, synchronous speed above which the clutch is released")
     clutch_release_s: float = Field(gt=0)
     declutch_margin_rpm: float = Field(ge=0, description="clutch down when the synchronous speed falls below idle + this")
+    stop_time_constant_s: float = Field(gt=0, description="speed decay time constant when stopping at a standstill target")
 
     @model_validator(mode="after")
     def _rule(self) -> "PiDriverParams":
@@ -184,6 +185,8 @@ class PiDriver:
         if clutch_closed and not standing:
             self.integ = min(max(self.integ + P.ki_per_s2 * err * dt, -P.integrator_limit_mps2), P.integrator_limit_mps2)
         a_des = a_ff + P.kp_per_s * err + self.integ
+        if v_t <= 0.0 and v_launch <= 0.0:
+            a_des = min(a_des, -v / P.stop_time_constant_s)  # come to rest firmly
         g = self.gear
         F_des = self._meq[g] * a_des + self.vehicle.road_load_N(v)
         accel_cmd = 0.0
@@ -195,7 +198,9 @@ class PiDriver:
             eta = self.vehicle.eta[g]
             T_drag = -self.engine.drag_torque_Nm(max(n_e, idle))
             T_fl = self.engine.full_load_torque_Nm(max(n_e, idle))
-            F_engine_brake = T_drag * i * eta / self._r
+            # engine braking reaches the wheels only through a closed clutch
+            share = self.vehicle.clutch_capacity_Nm(clutch_cmd) / self.vehicle.params.clutch.max_torque_Nm
+            F_engine_brake = T_drag * i * eta / self._r * share
             if F_des >= F_engine_brake:
                 T_need = F_des * self._r / (i * eta) if F_des > 0 else F_des * self._r * eta / i
                 accel_cmd = (T_need - T_drag) / (T_fl - T_drag)

@@ -1,0 +1,72 @@
+"""``vcal run``: simulate a run file and write its results."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import fail, load_run_or_exit
+
+KPI_ROWS = (
+    ("distance_km", "{:.3f}"),
+    ("cycle_distance_km", "{:.3f}"),
+    ("fuel_l_per_100km", "{:.2f}"),
+    ("fuel_mass_g", "{:.1f}"),
+    ("co2_g_per_km", "{:.1f}"),
+    ("trace_share_within", "{:.4f}"),
+    ("trace_max_error_kmh", "{:.2f}"),
+    ("trace_rmsse_kmh", "{:.3f}"),
+    ("energy_balance_residual", "{:.2e}"),
+)
+
+
+def run_command(
+    config: Annotated[Path, typer.Argument(help="run file (YAML)")],
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="results file (HDF5); default results/<run name>.h5")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
+) -> None:
+    """Simulate a driving cycle with the coupled model and write one HDF5 results file."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
+    from engine_sim.config import ConfigError
+    from engine_sim.cosim.run import execute_run
+
+    run = load_run_or_exit(config)
+    out = output if output is not None else Path("results") / f"{run.config.run.name}.h5"
+    if out.exists() and out.is_dir():
+        fail(f"{out}: is a folder, expected a results file name")
+    console = Console(stderr=True)
+    try:
+        if quiet:
+            ro = execute_run(run, out)
+        else:
+            with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                          TextColumn("{task.completed:>7.1f} / {task.total:.0f} s simulated"),
+                          TextColumn("RTF {task.fields[rtf]:>6.0f}x"), TimeElapsedColumn(),
+                          console=console, transient=False) as prog:
+                task = prog.add_task(run.config.run.name, total=1.0, rtf=0.0)
+
+                def cb(t_sim: float, t_total: float, wall: float) -> None:
+                    prog.update(task, completed=t_sim, total=t_total, rtf=t_sim / wall if wall > 0 else 0.0)
+
+                ro = execute_run(run, out, progress=cb)
+    except ConfigError as exc:
+        fail(str(exc))
+    res = ro.result
+    if not quiet:
+        table = Table(title=f"{run.config.run.name}: {res.status} — {ro.path}")
+        table.add_column("KPI")
+        table.add_column("value", justify="right")
+        table.add_column("unit")
+        for key, fmt in KPI_ROWS:
+            value, unit, _desc = ro.summary[key]
+            table.add_row(key, fmt.format(value), unit)
+        table.add_row("real-time factor", f"{res.real_time_factor:.0f}", "x")
+        Console().print(table)
+    if not ro.ok:
+        typer.echo(f"error: run failed: {res.reason} (results kept in {ro.path}, status 'failed')", err=True)
+        raise typer.Exit(1)

@@ -1,0 +1,56 @@
+"""One run end to end: build, simulate, summarise, write the results file."""
+
+from __future__ import annotations
+
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from engine_sim.config import dump_resolved
+from engine_sim.config.schema import LoadedRun
+from engine_sim.cosim.loop import ProgressFn, SimulationResult, simulate
+from engine_sim.cosim.model import build_coupled_model
+from engine_sim.results.h5 import write_results
+from engine_sim.results.kpi import compute_summary
+
+
+@dataclass
+class RunOutput:
+    result: SimulationResult
+    summary: dict[str, tuple[float, str, str]]
+    path: Path
+
+    @property
+    def ok(self) -> bool:
+        return self.result.status == "completed"
+
+
+def execute_run(run: LoadedRun, output: str | Path, progress: ProgressFn | None = None) -> RunOutput:
+    """Build and simulate a validated run and write its results file.
+
+    Raises ConfigError when the models cannot be built (nothing is written). A run that
+    fails while simulating still writes what it computed, with status ``failed``.
+    """
+    model = build_coupled_model(run)
+    try:
+        result = simulate(model, progress)
+    except Exception as exc:  # an unexpected error still leaves a marked result
+        raise RuntimeError(f"simulation error: {exc}\n{traceback.format_exc()}") from exc
+    summary = compute_summary(result, run.config.output.speed_tolerance_kmh)
+    models = {kind: {"model": c.entry.name, "summary": c.entry.summary, "origin": c.entry.origin}
+              for kind, c in run.models.items()}
+    path = write_results(
+        output,
+        status=result.status,
+        reason=result.reason,
+        config_yaml=dump_resolved(run.tree),
+        models=models,
+        input_hashes=run.input_hashes,
+        timeseries=result.recorder.channels(),
+        summary=summary,
+        attrs={"wall_time_s": result.wall_time_s, "real_time_factor": result.real_time_factor,
+               "run_name": run.config.run.name, "config_file": str(run.path),
+               "cycle": model.cycle.name, "ecu_period_s": result.dt_s},
+        compression_level=run.config.output.compression_level,
+    )
+    return RunOutput(result, summary, path)
