@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 from numba import njit
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 
 @njit(cache=True)
@@ -93,15 +93,21 @@ def interp2_clamped(x_axis, y_axis, z_values, x, y):
     return (1.0 - wx) * ((1.0 - wy) * z00 + wy * z01) + wx * ((1.0 - wy) * z10 + wy * z11)
 
 
-def _check_axis(name: str, axis: Sequence[float]) -> None:
+def _check_axis(name: str | None, axis: Sequence[float]) -> None:
+    lead = f"{name}: " if name else ""
     if len(axis) < 2:
-        raise ValueError(f"{name}: an axis needs at least 2 breakpoints (got {len(axis)})")
+        raise ValueError(f"{lead}an axis needs at least 2 breakpoints (got {len(axis)})")
     for k in range(1, len(axis)):
         if not axis[k] > axis[k - 1]:
             raise ValueError(
-                f"{name}: axis must be strictly increasing ({axis[k]:g} after {axis[k - 1]:g}"
+                f"{lead}axis must be strictly increasing ({axis[k]:g} after {axis[k - 1]:g}"
                 f" at index {k})"
             )
+
+
+def _axis_validator(value: list[float]) -> list[float]:
+    _check_axis(None, value)
+    return value
 
 
 class CurveSpec(BaseModel):
@@ -111,9 +117,10 @@ class CurveSpec(BaseModel):
     x: list[float]
     values: list[float]
 
+    _axis = field_validator("x")(_axis_validator)
+
     @model_validator(mode="after")
     def _check(self) -> "CurveSpec":
-        _check_axis("x", self.x)
         if len(self.values) != len(self.x):
             raise ValueError(
                 f"values: expected {len(self.x)} values (one per x breakpoint), got {len(self.values)}"
@@ -132,10 +139,10 @@ class MapSpec(BaseModel):
     y: list[float]
     values: list[list[float]]
 
+    _axes = field_validator("x", "y")(_axis_validator)
+
     @model_validator(mode="after")
     def _check(self) -> "MapSpec":
-        _check_axis("x", self.x)
-        _check_axis("y", self.y)
         if len(self.values) != len(self.x):
             raise ValueError(
                 f"values: expected {len(self.x)} rows (one per x breakpoint), got {len(self.values)}"

@@ -688,7 +688,9 @@ def format_validation_error(
     if not errors:  # pragma: no cover - pydantic never raises an empty error list
         file, line = source.locate(tuple(prefix))
         return ConfigError(str(exc), file=file, line=line, path=tuple(prefix) or None)
-    err = errors[0]
+    # an unknown key usually explains the other errors of its mapping (a misspelt key is
+    # also reported as a missing one): report it first
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
     kind = err["type"]
     path = _data_path(tuple(prefix) + tuple(err["loc"]), source, keep_last=kind == "missing")
     if kind == "missing":
