@@ -20,13 +20,14 @@ or from a shift rule on engine speed with hysteresis and a minimum time in gear.
 
 from __future__ import annotations
 
+import bisect
 import math
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from engine_sim.maps import CurveSpec
+from engine_sim.maps import CurveSpec, interp1_clamped
 from engine_sim.registry import register
 
 RPM = 30.0 / math.pi  # rad/s -> 1/min
@@ -89,6 +90,11 @@ class PiDriver:
         self.vehicle = vehicle
         self.engine = engine
         self.use_cycle_gears = use_cycle_gears
+        # cycle arrays for compiled look-ups inside the 10 ms task
+        self._ct = np.ascontiguousarray(cycle.t_s, dtype=np.float64)
+        self._cv = np.ascontiguousarray(cycle.v_mps, dtype=np.float64)
+        self._ct_list = cycle.t_s.tolist()
+        self._cg = cycle.gear.tolist() if cycle.gear is not None else None
         self.n_gears = vehicle.n_gears
         self._cl_x = np.asarray(params.clutch_vs_engine_speed.x, float)
         self._cl_y = np.asarray(params.clutch_vs_engine_speed.values, float)
@@ -117,16 +123,16 @@ class PiDriver:
     def _wanted_gear(self, t: float, v: float, v_t_future: float, n_e: float) -> int:
         P = self.params
         if self.use_cycle_gears:
-            g = int(self.cycle.gear_at(t + P.gear_lead_s))
-            return min(g, self.n_gears)
+            k = max(bisect.bisect_right(self._ct_list, t + P.gear_lead_s) - 1, 0)
+            return min(int(self._cg[k]), self.n_gears)
         # shift rule
         if v_t_future < 0.1 and v < 0.3:
             return 0
         g = self.gear if self.gear > 0 else 1
         if self.time_in_gear < P.shift_rule.min_time_in_gear_s:
             return g
-        up = float(np.interp(self.accel, *self._up))
-        dn = float(np.interp(self.accel, *self._dn))
+        up = interp1_clamped(self._up[0], self._up[1], self.accel)
+        dn = interp1_clamped(self._dn[0], self._dn[1], self.accel)
         n_g = self._sync_rpm(v, g)
         if g < self.n_gears and n_g > up and self._sync_rpm(v, g + 1) > dn + 150.0:
             return g + 1
@@ -139,9 +145,9 @@ class PiDriver:
         P = self.params
         v = sensor.v_vehicle_mps
         n_e = sensor.n_engine_rpm
-        v_t = self.cycle.speed_at(t)
-        v_prev = self.cycle.speed_at(t + P.preview_s)
-        v_launch = self.cycle.speed_at(t + P.launch_lead_s)
+        v_t = interp1_clamped(self._ct, self._cv, t)
+        v_prev = interp1_clamped(self._ct, self._cv, t + P.preview_s)
+        v_launch = interp1_clamped(self._ct, self._cv, t + P.launch_lead_s)
         idle = self.engine.idle_speed_rpm
 
         # --- gear lever and clutch -----------------------------------------------------
@@ -245,7 +251,7 @@ class PiDriver:
         if g <= 2 and n_sync < P.clutch_lockup_rpm and v_launch > 0.0:
             # drive-away / crawling: clutch modulated by engine speed
             self.releasing = True
-            self.release_from = float(np.interp(n_e, self._cl_x, self._cl_y))
+            self.release_from = interp1_clamped(self._cl_x, self._cl_y, n_e)
             return self.release_from
         if n_sync < idle + P.declutch_margin_rpm:
             self.releasing = False

@@ -13,7 +13,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from engine_sim.maps import CurveSpec
+from engine_sim.maps import CurveSpec, interp1_clamped
 from engine_sim.registry import register
 from engine_sim.vehicle import driveline as dl
 from engine_sim.vehicle.resistances import G_MPS2, air_density_kg_m3
@@ -184,8 +184,7 @@ class LongitudinalVehicle:
         return float(v_mps / self.p[dl.PA_R_WHEEL] * self.ratios[gear]) if gear > 0 else 0.0
 
     def clutch_capacity_Nm(self, pedal_clutch: float) -> float:
-        share = np.interp(pedal_clutch, self._cap_x, self._cap_y)
-        return float(share * self.params.clutch.max_torque_Nm)
+        return interp1_clamped(self._cap_x, self._cap_y, pedal_clutch) * self.params.clutch.max_torque_Nm
 
     # --- state ----------------------------------------------------------------------
     def start_idling(self, omega_engine_rad_s: float) -> None:

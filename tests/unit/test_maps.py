@@ -89,6 +89,14 @@ def test_interp2_clamps_outside_the_axes(x, y, z):
 # --------------------------------------------------------------------------- CurveSpec / MapSpec
 
 
+def located(exc_info) -> str:
+    """Every error of a ValidationError as 'path: message', the way the config loader shows it."""
+    return "\n".join(
+        f"{'.'.join(map(str, e['loc']))}: {e['msg'].removeprefix('Value error, ')}"
+        for e in exc_info.value.errors()
+    )
+
+
 def test_curve_spec_builds_a_working_curve():
     c = CurveSpec(x=[0.0, 2.0], values=[1.0, 5.0]).build()
     assert isinstance(c, Curve)
@@ -98,8 +106,7 @@ def test_curve_spec_builds_a_working_curve():
 def test_curve_spec_rejects_a_non_increasing_axis_naming_both_numbers_and_the_index():
     with pytest.raises(ValidationError) as exc:
         CurveSpec(x=[1000, 2500, 2000, 3000], values=[1, 2, 3, 4])
-    msg = str(exc.value)
-    assert "x: axis must be strictly increasing (2000 after 2500 at index 2)" in msg
+    assert "x: axis must be strictly increasing (2000 after 2500 at index 2)" in located(exc)
 
 
 def test_curve_spec_rejects_a_repeated_breakpoint():
@@ -108,8 +115,9 @@ def test_curve_spec_rejects_a_repeated_breakpoint():
 
 
 def test_curve_spec_rejects_a_one_point_axis():
-    with pytest.raises(ValidationError, match=r"x: an axis needs at least 2 breakpoints \(got 1\)"):
+    with pytest.raises(ValidationError) as exc:
         CurveSpec(x=[1.0], values=[1.0])
+    assert "x: an axis needs at least 2 breakpoints (got 1)" in located(exc)
 
 
 def test_curve_spec_rejects_wrong_number_of_values():
@@ -131,13 +139,13 @@ def test_map_spec_builds_a_working_map():
 def test_map_spec_rejects_a_non_increasing_y_axis_naming_it():
     with pytest.raises(ValidationError) as exc:
         MapSpec(x=[0, 1], y=[0.0, 0.5, 0.4], values=[[0, 0, 0], [0, 0, 0]])
-    assert "y: axis must be strictly increasing (0.4 after 0.5 at index 2)" in str(exc.value)
+    assert "y: axis must be strictly increasing (0.4 after 0.5 at index 2)" in located(exc)
 
 
 def test_map_spec_rejects_a_non_increasing_x_axis_naming_it():
     with pytest.raises(ValidationError) as exc:
         MapSpec(x=[3, 2], y=[0, 1], values=[[0, 0], [0, 0]])
-    assert "x: axis must be strictly increasing (2 after 3 at index 1)" in str(exc.value)
+    assert "x: axis must be strictly increasing (2 after 3 at index 1)" in located(exc)
 
 
 def test_map_spec_rejects_wrong_number_of_rows():
