@@ -1,0 +1,1 @@
+"""engine_sim — the library behind vcal: models, co-simulation and results."""

@@ -1,0 +1,5 @@
+"""Aftertreatment room: exhaust aftertreatment models (``none`` so far)."""
+
+from .none import NoCatalyst
+
+__all__ = ["NoCatalyst"]

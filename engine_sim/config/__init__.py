@@ -3,6 +3,7 @@ one-line, file-and-line-aware error messages."""
 
 from .errors import ConfigError
 from .loader import SourceMap, dump_resolved, format_validation_error, load_config_tree
+from .schema import LoadedRun, RunConfig, load_run, validate_tree
 
 __all__ = [
     "ConfigError",
@@ -10,4 +11,8 @@ __all__ = [
     "load_config_tree",
     "format_validation_error",
     "dump_resolved",
+    "LoadedRun",
+    "RunConfig",
+    "load_run",
+    "validate_tree",
 ]
