@@ -127,7 +127,7 @@ class MapEngine:
             self._buf = np.empty(n_sub)
         drag = self.drag_torque_Nm(n, T_oil)
         if act.fuel_cut > 0.5 or n > P.max_speed_rpm * 1.02:
-            # overrun fuel cut-off: no fuel, motoring torque; the air path relaxes toward idle filling
+            # overrun fuel cut-off: no fuel, motoring torque; the air-path torque state restarts from zero
             self.torque_air_Nm = 0.0
             T = -drag - T_aux
             self.m_dot_fuel_kg_s = 0.0

@@ -298,12 +298,14 @@ def driveline_step(state, p, ratios, J_gear, eta_gear, T_engine_Nm, clutch_capac
         if not clutch_locked and clutch_capacity_Nm > 0.0:
             s0 = omega[1] - omega[2]
             s1 = new[1] - new[2]
-            if s0 * s1 <= 0.0:
+            # lock on a real sign change of the slip (a link breaking away this step
+            # starts from zero slip and must not re-lock)
+            if s0 != 0.0 and s0 * s1 <= 0.0:
                 clutch_locked = True
         if not tire_locked:
             s0 = omega[3] * r - omega[4]
             s1 = new[3] * r - new[4]
-            if s0 * s1 <= 0.0:
+            if s0 != 0.0 and s0 * s1 <= 0.0:
                 tire_locked = True
         # enforce rigid-cluster kinematics with momentum-conserving merges
         _clusters(gear_engaged, clutch_locked, tire_locked, start)

@@ -341,3 +341,34 @@ def test_braking_from_speed_stops_without_reversing(params):
     run(veh, 2.0, 0.0, pedal_clutch=1.0, gear=0, pedal_brake=1.0)
     assert veh.v_mps == 0.0
     assert veh.state[dl.ST_OMEGA_W] == 0.0
+
+
+def test_locked_clutch_breaks_away_above_its_capacity():
+    """Gear 6 at 10 m/s, clutch closed (480 N m), 600 N m engine torque for 0.5 s: the
+    clutch must slip and carry its capacity; the car accelerates at about
+    480 * i6 * eta6 / r / m_eq ~ 2.6 m/s^2, not at the rigid-clutch value (~3.3 m/s^2)."""
+    import numpy as np
+    import yaml
+
+    from engine_sim.vehicle import driveline as dl
+    from engine_sim.vehicle.longitudinal import LongitudinalVehicle, VehicleParams
+
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "configs/vehicles/premium_small_6mt.yaml").read_text()
+    P = VehicleParams.model_validate(yaml.safe_load(text))
+    veh = LongitudinalVehicle(P, 0.15)
+    veh.start_idling(100.0)
+    s = veh.state
+    s[dl.ST_V] = 10.0
+    s[dl.ST_OMEGA_W] = 10.0 / 0.308
+    s[dl.ST_GEAR] = 6
+    w = s[dl.ST_OMEGA_W] * veh.ratios[6]
+    s[dl.ST_OMEGA_E] = s[dl.ST_OMEGA_S] = s[dl.ST_OMEGA_G] = w
+    T = np.full(10, 600.0)
+    for _ in range(50):
+        veh.step(T, 0.0, 6, 0.0, 0.0, 0.01)
+    assert s[dl.ST_CLUTCH_LOCKED] == 0.0
+    assert s[dl.ST_T_CLUTCH] == 480.0
+    assert s[dl.ST_OMEGA_S] > 2.0 * s[dl.ST_OMEGA_G]
+    assert 2.4 < s[dl.ST_ACCEL] < 2.8
