@@ -1,0 +1,185 @@
+"""Virtual engine test bench: steady operating points, load targets, full-load curve.
+
+A point runs working cycles at constant speed until the cycle-to-cycle change of IMEP
+and boost pressure falls below a tolerance. Like a bench's automation, it holds lambda
+by metering the fuel from the air trapped in the previous cycle (a perfect lambda
+controller), and the combustion phasing by spark: MBT taken as CA50 = 8 deg after TDC
+(Heywood 1988 §9.2.3), never earlier than the engine's knock-limited CA50.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from engine_sim.maps import interp1_clamped
+
+from . import kernel as K
+from .engine import Actuators, CrankAngleEngine
+
+MBT_CA50_DEG = 8.0
+RPM_TO_RAD_S = math.pi / 30.0
+
+
+@dataclass
+class PointResult:
+    """A steady operating point (means over the cylinders of the last working cycle)."""
+
+    speed_rpm: float
+    torque_Nm: float  # brake
+    power_kW: float
+    imep_bar: float
+    pmep_bar: float
+    fmep_bar: float
+    bmep_bar: float
+    bsfc_g_per_kWh: float
+    lambda_: float
+    spark_deg_btdc: float
+    ca10_deg: float
+    ca50_deg: float
+    ca90_deg: float
+    p_max_bar: float
+    residual_gas_fraction: float
+    trapped_air_mg: float
+    fuel_mg: float
+    T_exhaust_K: float
+    p_boost_bar: float
+    p_manifold_bar: float
+    p_exhaust_bar: float
+    turbo_speed_rpm: float
+    air_flow_kg_h: float
+    cycles: int
+    converged: bool
+    actuators: dict = field(default_factory=dict)
+    mass_balance_rel: float = 0.0
+    energy_balance_rel: float = 0.0
+
+
+def _knock_ca50(engine: CrankAngleEngine, n_rpm: float, imep_bar: float) -> float:
+    """Earliest CA50 the engine tolerates: MBT at low load, the full-load knock limit above."""
+    kn = engine.params_knock
+    fl = interp1_clamped(kn[0], kn[1], n_rpm)
+    w = min(max((imep_bar - 10.0) / 8.0, 0.0), 1.0)
+    return MBT_CA50_DEG + w * max(fl - MBT_CA50_DEG, 0.0)
+
+
+def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_target: float = 1.0,
+              spark: str | float = "mbt", T_oil_K: float = 363.15, min_cycles: int = 8, max_cycles: int = 80,
+              tol: float = 2e-3, warm_start: bool = True) -> PointResult:
+    """Run to a steady state and return the point's figures."""
+    omega = n_rpm * RPM_TO_RAD_S
+    steps = int(round(720.0 / engine.params.numerics.step_deg))
+    a = replace(act, phi=1.0 / lambda_target)
+    afr = engine.tables.afr_stoich
+    if not warm_start:
+        engine.reset(n_rpm)
+    engine.take_records()
+    prev = None
+    r = None
+    converged = False
+    c = 0
+    imep_hist = []
+    for c in range(1, max_cycles + 1):
+        engine.set_actuators(a)
+        engine.advance(steps, omega)
+        r = engine.take_records()
+        if len(r) == 0:
+            continue
+        trapped = float(np.mean(r[:, 8]))
+        a.fuel_kg_per_cycle = trapped / (afr * lambda_target)
+        imep = float(np.mean(r[:, 1])) / 1e5
+        ca50 = float(np.nanmean(r[:, 4])) if np.isfinite(r[:, 4]).any() else float("nan")
+        if spark == "mbt" and math.isfinite(ca50):
+            target = _knock_ca50(engine, n_rpm, imep)
+            a.spark_deg_btdc = float(np.clip(a.spark_deg_btdc + 0.8 * (ca50 - target), -10.0, 55.0))
+        elif spark != "mbt":
+            a.spark_deg_btdc = float(spark)
+        now = np.array([imep, engine.boost_pressure_Pa / 1e5, ca50 if math.isfinite(ca50) else 0.0])
+        imep_hist.append(imep)
+        if prev is not None and c >= min_cycles:
+            d = np.abs(now - prev) / np.maximum(np.abs(prev), 1.0)
+            if d[0] < tol and d[1] < tol and abs(now[2] - prev[2]) < 0.3:
+                converged = True
+                break
+        prev = now
+    return _figures(engine, n_rpm, r, a, lambda_target, T_oil_K, c, converged)
+
+
+def _figures(engine, n_rpm, r, a, lam, T_oil_K, cycles, converged) -> PointResult:
+    V_d = engine.V_d
+    n_cyl = engine.n_cyl
+    imep = float(np.mean(r[:, 1]))
+    pmep = float(np.mean(r[:, 2]))
+    pmax = float(np.max(r[:, 6]))
+    fmep = engine.friction_mep_Pa(n_rpm, pmax, T_oil_K)
+    bmep = imep - fmep
+    torque = bmep * V_d * n_cyl / (4.0 * math.pi)
+    power = torque * n_rpm * RPM_TO_RAD_S
+    fuel = float(np.mean(r[:, 13]))
+    fuel_flow = fuel * n_cyl * n_rpm / 120.0
+    bsfc = fuel_flow / power * 3.6e9 if power > 0 else float("inf")
+    air_flow = float(np.mean(r[:, 8])) * n_cyl * n_rpm / 120.0
+    mb = np.abs(r[:, 15] - r[:, 16]) / np.maximum(r[:, 8] + r[:, 9], 1e-12)
+    # energy: dU = (H_in - H_out) - W - Q_wall, all absolute (formation-inclusive)
+    eb = np.abs(r[:, 18] - (r[:, 17] - r[:, 14] - r[:, 12])) / np.maximum(r[:, 13] * engine.tables.lhv_J_per_kg, 1e-9)
+    return PointResult(
+        speed_rpm=n_rpm, torque_Nm=torque, power_kW=power / 1e3, imep_bar=imep / 1e5, pmep_bar=pmep / 1e5,
+        fmep_bar=fmep / 1e5, bmep_bar=bmep / 1e5, bsfc_g_per_kWh=bsfc, lambda_=lam,
+        spark_deg_btdc=a.spark_deg_btdc, ca10_deg=float(np.nanmean(r[:, 3])), ca50_deg=float(np.nanmean(r[:, 4])),
+        ca90_deg=float(np.nanmean(r[:, 5])), p_max_bar=pmax / 1e5, residual_gas_fraction=float(np.mean(r[:, 10])),
+        trapped_air_mg=float(np.mean(r[:, 8])) * 1e6, fuel_mg=fuel * 1e6, T_exhaust_K=float(np.mean(r[:, 11])),
+        p_boost_bar=engine.boost_pressure_Pa / 1e5, p_manifold_bar=engine.manifold_pressure_Pa / 1e5,
+        p_exhaust_bar=engine.exhaust_pressure_Pa / 1e5, turbo_speed_rpm=engine.turbo_speed_rpm,
+        air_flow_kg_h=air_flow * 3600.0, cycles=cycles, converged=converged, actuators=asdict(a),
+        mass_balance_rel=float(mb.max()), energy_balance_rel=float(eb.max()),
+    )
+
+
+def solve_torque(engine: CrankAngleEngine, n_rpm: float, target_Nm: float, base: Actuators, *,
+                 lambda_target: float = 1.0, T_oil_K: float = 363.15, control: str = "lift",
+                 tol_Nm: float = 1.0, max_iter: int = 12) -> PointResult:
+    """Find the load actuator for a brake-torque target at n_rpm.
+
+    Below the naturally aspirated torque the load is set by intake lift (throttle open, a
+    small vacuum kept) or by the throttle (``control='throttle'``, lift at maximum);
+    above it by the wastegate. Secant steps on the actuator, bracketed.
+    """
+    lift_max = engine.params.valves.intake.max_lift_m * 1e3
+    lift_min = engine.params.valves.intake.min_lift_m * 1e3
+    na = replace(base, wastegate=1.0, throttle=1.0, lift_mm=lift_max)
+    res_na = run_point(engine, n_rpm, na, lambda_target=lambda_target, T_oil_K=T_oil_K)
+    if target_Nm >= res_na.torque_Nm:
+        name, lo, hi = "wastegate", 0.0, 1.0  # torque falls as the wastegate opens
+        act = na
+        f_hi = res_na.torque_Nm
+        res_lo = run_point(engine, n_rpm, replace(na, wastegate=0.0), lambda_target=lambda_target, T_oil_K=T_oil_K)
+        f_lo = res_lo.torque_Nm
+        if target_Nm >= f_lo:
+            return res_lo
+    else:
+        act = na
+        if control == "throttle":
+            name, lo, hi = "throttle", 0.02, 1.0
+        else:
+            name, lo, hi = "lift_mm", lift_min, lift_max
+        res_lo = run_point(engine, n_rpm, replace(na, **{name: lo}), lambda_target=lambda_target, T_oil_K=T_oil_K)
+        f_lo, f_hi = res_lo.torque_Nm, res_na.torque_Nm
+    x_lo, x_hi = lo, hi
+    res = res_na
+    for _ in range(max_iter):
+        # secant inside the bracket (torque monotonic in the actuator)
+        if f_hi == f_lo:
+            x = 0.5 * (x_lo + x_hi)
+        else:
+            x = x_lo + (target_Nm - f_lo) * (x_hi - x_lo) / (f_hi - f_lo)
+            x = min(max(x, min(x_lo, x_hi) + 0.02 * abs(x_hi - x_lo)), max(x_lo, x_hi) - 0.02 * abs(x_hi - x_lo))
+        res = run_point(engine, n_rpm, replace(act, **{name: x}), lambda_target=lambda_target, T_oil_K=T_oil_K)
+        if abs(res.torque_Nm - target_Nm) < tol_Nm:
+            break
+        if (res.torque_Nm - target_Nm) * (f_lo - target_Nm) > 0:
+            x_lo, f_lo = x, res.torque_Nm
+        else:
+            x_hi, f_hi = x, res.torque_Nm
+    return res

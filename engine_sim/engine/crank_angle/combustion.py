@@ -1,0 +1,42 @@
+"""Laminar burning velocity and turbulence scales of the entrainment combustion model."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def laminar_burning_velocity_m_s(phi, T_u_K, p_Pa, x_dil, phi_m, B_m_cm_s, B_phi_cm_s):
+    """Metghalchi & Keck (Combust. Flame 48, 1982; Heywood 1988 eq 9.52, table 9.3).
+
+    S_L = S_L0 (T_u/298)^alpha (p/1 atm)^beta (1 - 2.06 x_dil^0.77),
+    S_L0 = B_m + B_phi (phi - phi_m)^2,  alpha = 2.18 - 0.8 (phi - 1),  beta = -0.16 + 0.22 (phi - 1).
+    Iso-octane: phi_m = 1.13, B_m = 26.32 cm/s, B_phi = -84.72 cm/s.
+
+    Returns [m/s] (floored at 1 cm/s so that a flame never stops numerically).
+
+    >>> round(laminar_burning_velocity_m_s(1.0, 298.0, 101325.0, 0.0, 1.13, 26.32, -84.72), 5)
+    0.24888
+    """
+    s0 = (B_m_cm_s + B_phi_cm_s * (phi - phi_m) ** 2) * 0.01
+    alpha = 2.18 - 0.8 * (phi - 1.0)
+    beta = -0.16 + 0.22 * (phi - 1.0)
+    dil = 1.0 - 2.06 * max(x_dil, 0.0) ** 0.77
+    s = s0 * (T_u_K / 298.0) ** alpha * (p_Pa / 101325.0) ** beta * max(dil, 0.05)
+    return max(s, 0.01)
+
+
+@njit(cache=True)
+def taylor_microscale_m(L_m, u_prime_m_s, nu_m2_s, A_coeff):
+    """Taylor microscale from isotropic turbulence: lambda/L = (15/A)^0.5 Re_T^-0.5,
+    Re_T = u' L / nu (Tabaczynski et al., SAE 770647)."""
+    re = max(u_prime_m_s * L_m / nu_m2_s, 1.0)
+    return L_m * math.sqrt(15.0 / A_coeff) / math.sqrt(re)
+
+
+@njit(cache=True)
+def air_viscosity_Pa_s(T_K):
+    """Dynamic viscosity of air, Sutherland's law (mu0 1.716e-5 Pa s at 273.15 K, S = 110.4 K)."""
+    return 1.716e-5 * (T_K / 273.15) ** 1.5 * (273.15 + 110.4) / (T_K + 110.4)

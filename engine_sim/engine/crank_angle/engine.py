@@ -1,0 +1,243 @@
+"""The crank-angle engine: parameters -> flat arrays for the kernel, state, working-cycle records."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernel as K
+from .friction import chen_flynn_fmep_Pa, oil_viscosity_Pa_s
+from .params import CrankAngleEngineParams
+from .thermo import ThermoTables, build_tables, mix_uR
+
+RPM_TO_RAD_S = math.pi / 30.0
+
+
+@dataclass
+class Actuators:
+    """Engine actuators (the contract of the actuator bus for crank-angle engines)."""
+
+    throttle: float = 1.0  # plate opening 0..1
+    lift_mm: float = 9.9  # intake valve lift command
+    ivt_deg: float = 0.0  # intake cam advance from the base timing
+    evt_deg: float = 0.0  # exhaust cam retard from the base timing
+    wastegate: float = 1.0  # 0 closed .. 1 open
+    spark_deg_btdc: float = 20.0
+    fuel_kg_per_cycle: float = 0.0  # per cylinder
+    phi: float = 1.0  # fuel/air equivalence ratio of the charge (products tables)
+
+
+class CrankAngleEngine:
+    """A four-stroke engine resolved in crank angle, driven by :class:`Actuators`."""
+
+    def __init__(self, params: CrankAngleEngineParams, tables: ThermoTables | None = None):
+        self.params = params
+        self.tables = tables if tables is not None else build_tables(params.fuel.species)
+        G = params.geometry
+        self.n_cyl = G.n_cylinders
+        self.V_d = G.displacement_per_cylinder_m3
+        self.inertia_kg_m2 = params.inertia_kg_m2
+        self.idle_speed_rpm = params.idle_speed_rpm
+        self.P = self._param_array()
+        # firing order -> angular offsets of each cylinder (cylinder 1 at 0)
+        spacing = 720.0 / self.n_cyl
+        self.offsets = np.zeros(self.n_cyl)
+        for k, c in enumerate(G.firing_order):
+            self.offsets[c - 1] = k * spacing
+        v = params.valves
+        self.cd = tuple(np.asarray(a, float) for a in (
+            v.intake.cd_forward.x, v.intake.cd_forward.values, v.intake.cd_reverse.values,
+            v.exhaust.cd_forward.x, v.exhaust.cd_forward.values, v.exhaust.cd_reverse.values))
+        if v.intake.cd_reverse.x != v.intake.cd_forward.x or v.exhaust.cd_reverse.x != v.exhaust.cd_forward.x:
+            raise ValueError("valves: cd_forward and cd_reverse must share their l/D axis")
+        kn = params.knock.full_load_ca50_deg
+        self.params_knock = (np.asarray(kn.x, float), np.asarray(kn.values, float))
+        self.phi = 1.0
+        self._u_prod, self._R_prod = self.tables.products_at(1.0)
+        self.rec = np.zeros((4096, K.N_REC))
+        self.rec_info = np.zeros(1)
+        self.act = np.zeros(K.N_ACT)
+        self.reset()
+
+    # ------------------------------------------------------------------ set-up
+    def _param_array(self) -> np.ndarray:
+        p = self.params
+        G, Vv, T = p.geometry, p.valves, p.turbocharger
+        P = np.zeros(K.N_PARAM)
+        P[K.P_BORE] = G.bore_m
+        P[K.P_CRANK_R] = 0.5 * G.stroke_m
+        P[K.P_ROD] = G.rod_length_m
+        P[K.P_VC] = G.clearance_volume_m3
+        P[K.P_VD] = G.displacement_per_cylinder_m3
+        P[K.P_NCYL] = G.n_cylinders
+        P[K.P_DV_INT] = Vv.intake.diameter_m
+        P[K.P_NV_INT] = Vv.intake.count
+        P[K.P_DV_EXH] = Vv.exhaust.diameter_m
+        P[K.P_NV_EXH] = Vv.exhaust.count
+        P[K.P_PORT_INT] = Vv.intake.port_area_m2
+        P[K.P_PORT_EXH] = Vv.exhaust.port_area_m2
+        P[K.P_IMOP0] = Vv.intake.max_opening_point_deg
+        P[K.P_EMOP0] = Vv.exhaust.max_opening_point_deg
+        P[K.P_DUR_EXH] = Vv.exhaust.duration_deg
+        P[K.P_LIFT_EXH] = Vv.exhaust.max_lift_m
+        P[K.P_DUR_INT_MAX] = Vv.intake.duration_at_max_lift_deg
+        P[K.P_LIFT_INT_MAX] = Vv.intake.max_lift_m
+        P[K.P_DUR_INT_MIN] = Vv.intake.duration_at_min_lift_deg
+        P[K.P_LIFT_INT_MIN] = Vv.intake.min_lift_m
+        P[K.P_V_CA] = p.manifolds.charge_air_volume_m3
+        P[K.P_V_IM] = p.manifolds.intake_volume_m3
+        P[K.P_V_EM] = p.manifolds.exhaust_volume_m3
+        P[K.P_HA_IM] = p.manifolds.intake_wall_conductance_W_per_K
+        P[K.P_TW_IM] = p.manifolds.intake_wall_temperature_K
+        P[K.P_HA_EM] = p.manifolds.exhaust_wall_conductance_W_per_K
+        P[K.P_TW_EM] = p.manifolds.exhaust_wall_temperature_K
+        P[K.P_TH_AREA] = 0.25 * math.pi * p.throttle.diameter_m ** 2
+        P[K.P_TH_CD] = p.throttle.discharge_coefficient
+        P[K.P_TH_MIN] = p.throttle.min_open_fraction
+        P[K.P_P_AMB] = 101325.0
+        P[K.P_T_AMB] = 298.15
+        P[K.P_AF_K] = p.air_filter.loss_coefficient_Pa_s2_per_kg2
+        P[K.P_C_D2] = T.compressor_diameter_m
+        P[K.P_C_PSI0] = T.compressor_psi0
+        P[K.P_C_PHIMAX] = T.compressor_phi_max
+        P[K.P_C_PHIOPT] = T.compressor_phi_opt
+        P[K.P_C_ETAMAX] = T.compressor_eta_max
+        P[K.P_C_KETA] = T.compressor_eta_curvature
+        P[K.P_T_AREA] = T.turbine_area_m2
+        P[K.P_T_D] = T.turbine_diameter_m
+        P[K.P_T_ETAMAX] = T.turbine_eta_max
+        P[K.P_T_BSROPT] = T.turbine_bsr_opt
+        P[K.P_WG_AREA] = T.wastegate_area_m2
+        P[K.P_J_TC] = T.inertia_kg_m2
+        P[K.P_TC_FRIC] = T.friction_W_s2
+        P[K.P_IC_EFF] = p.intercooler.effectiveness
+        P[K.P_T_IC_COOL] = 298.15
+        P[K.P_T_HEAD] = p.walls.head_K
+        P[K.P_T_LINER] = p.walls.liner_K
+        P[K.P_T_PISTON] = p.walls.piston_K
+        P[K.P_WO_C1_GE] = p.heat_transfer.C1_gas_exchange
+        P[K.P_WO_C1_CV] = p.heat_transfer.C1_compression
+        P[K.P_WO_C2] = p.heat_transfer.C2_m_per_sK
+        P[K.P_HT_MULT] = p.heat_transfer.multiplier
+        c = p.combustion
+        P[K.P_CENT] = c.turbulence_multiplier
+        P[K.P_CL] = c.integral_scale_multiplier
+        P[K.P_CLAM] = c.taylor_multiplier
+        P[K.P_R_KERNEL] = c.kernel_radius_m
+        P[K.P_C_DISS] = c.dissipation_coefficient
+        P[K.P_UP_FLOOR] = c.piston_turbulence_floor
+        P[K.P_PHI_M] = c.laminar.phi_m
+        P[K.P_BM] = c.laminar.B_m_cm_s
+        P[K.P_BPHI] = c.laminar.B_phi_cm_s
+        P[K.P_T_FUEL] = p.injection.fuel_temperature_K
+        P[K.P_H_VAP] = p.injection.latent_heat_J_per_kg
+        P[K.P_INJ_DUR] = p.injection.duration_deg
+        P[K.P_EXH_BACKP] = p.exhaust_back_pressure_Pa
+        P[K.P_LHV] = self.tables.lhv_J_per_kg
+        return P
+
+    def set_ambient(self, p_Pa: float, T_K: float) -> None:
+        self.P[K.P_P_AMB] = p_Pa
+        self.P[K.P_T_AMB] = T_K
+        self.P[K.P_T_IC_COOL] = T_K
+
+    def _fill(self, T_K: float, p_Pa: float, V_m3: float, yb: float = 0.0) -> tuple[float, float, float, float]:
+        t = self.tables
+        ya = 1.0 - yb
+        u, _cv, R = mix_uR(t.u_air, t.u_fuel, t.R_air, t.R_fuel, self._u_prod, self._R_prod, t.logp_grid,
+                           t.T0_K, t.dT_K, ya, 0.0, yb, T_K, p_Pa)
+        m = p_Pa * V_m3 / (R * T_K)
+        return m * ya, m * yb, m * u, m
+
+    def reset(self, n_rpm: float = 2000.0) -> None:
+        """All volumes at ambient state, turbocharger slow, crank at 0."""
+        p0, T0 = self.P[K.P_P_AMB], self.P[K.P_T_AMB]
+        self.vs = np.zeros((3, K.N_VOL_STATE))
+        for j, (V, T, yb) in enumerate(((self.P[K.P_V_CA], T0, 0.0), (self.P[K.P_V_IM], T0, 0.0),
+                                        (self.P[K.P_V_EM], 700.0, 1.0))):
+            ma, mb, U, _m = self._fill(T, p0, V, yb)
+            self.vs[j, K.V_MA] = ma
+            self.vs[j, K.V_MB] = mb
+            self.vs[j, K.V_U] = U
+            self.vs[j, K.V_T] = T
+            self.vs[j, K.V_P] = p0
+        self.cs = np.zeros((self.n_cyl, K.N_CYL_STATE))
+        from .geometry import cylinder_volume_m3
+
+        for i in range(self.n_cyl):
+            th = (0.0 - self.offsets[i]) % 720.0
+            V = cylinder_volume_m3(th * math.pi / 180.0, self.P[K.P_BORE], self.P[K.P_CRANK_R], self.P[K.P_ROD], self.P[K.P_VC])
+            ma, mb, U, m = self._fill(T0 + 50.0, p0, V, 0.1)
+            self.cs[i, K.C_MA] = ma
+            self.cs[i, K.C_MB] = mb
+            self.cs[i, K.C_U] = U
+            self.cs[i, K.C_T] = T0 + 50.0
+            self.cs[i, K.C_P] = p0
+            self.cs[i, K.C_M_START] = m
+            self.cs[i, K.C_U_START] = U
+            self.cs[i, K.C_RHO_IVC] = m / V
+        self.la = np.zeros((self.n_cyl, K.N_LATCH))
+        self.la[:, K.L_LIFT] = self.params.valves.intake.max_lift_m * 1e3
+        self.la[:, K.L_SOI] = self.params.injection.start_deg
+        self.g = np.zeros(K.N_GLOBAL)
+        self.g[K.G_OMEGA_TC] = 30000.0 * RPM_TO_RAD_S
+        self.rec_info[0] = 0
+
+    # ------------------------------------------------------------------ running
+    def set_actuators(self, a: Actuators) -> None:
+        act = self.act
+        act[K.A_THROTTLE] = a.throttle
+        act[K.A_LIFT] = a.lift_mm
+        act[K.A_IVT] = a.ivt_deg
+        act[K.A_EVT] = a.evt_deg
+        act[K.A_WG] = a.wastegate
+        act[K.A_SPARK] = a.spark_deg_btdc
+        act[K.A_FUEL] = a.fuel_kg_per_cycle
+        act[K.A_SOI] = self.params.injection.start_deg
+        act[K.A_PHI] = a.phi
+        if abs(a.phi - self.phi) > 1e-6:
+            self.phi = a.phi
+            self._u_prod, self._R_prod = self.tables.products_at(a.phi)
+
+    def advance(self, n_steps: int, omega_rad_s: float, torque_out: np.ndarray | None = None) -> np.ndarray:
+        """Advance n_steps of the numerical crank step at constant speed; return indicated torque per step."""
+        if torque_out is None or torque_out.shape[0] < n_steps:
+            torque_out = np.zeros(n_steps)
+        t = self.tables
+        K.advance(n_steps, self.params.numerics.step_deg, omega_rad_s, self.P, self.offsets, *self.cd,
+                  t.u_air, t.u_fuel, t.R_air, t.R_fuel, self._u_prod, self._R_prod, t.logp_grid, t.T0_K, t.dT_K,
+                  self.cs, self.la, self.act, self.vs, self.g, self.rec, self.rec_info, torque_out)
+        return torque_out[:n_steps]
+
+    def take_records(self) -> np.ndarray:
+        """Working-cycle records since the last call (rows, columns kernel.REC_COLUMNS)."""
+        n = int(self.rec_info[0])
+        out = self.rec[:n].copy()
+        self.rec_info[0] = 0
+        return out
+
+    def friction_mep_Pa(self, n_rpm: float, p_max_Pa: float, T_oil_K: float) -> float:
+        f = self.params.friction
+        mu = oil_viscosity_Pa_s(T_oil_K, f.oil.vogel_A_Pa_s, f.oil.vogel_B_K, f.oil.vogel_C_K)
+        mu_ref = oil_viscosity_Pa_s(f.reference_oil_temperature_K, f.oil.vogel_A_Pa_s, f.oil.vogel_B_K, f.oil.vogel_C_K)
+        Sp = 2.0 * self.params.geometry.stroke_m * n_rpm / 60.0
+        return chen_flynn_fmep_Pa(f.A_Pa, f.B, f.C_Pa_s_per_m, f.D_Pa_s2_per_m2, p_max_Pa, Sp, mu / mu_ref,
+                                  f.viscosity_exponent)
+
+    @property
+    def boost_pressure_Pa(self) -> float:
+        return float(self.vs[0, K.V_P])
+
+    @property
+    def manifold_pressure_Pa(self) -> float:
+        return float(self.vs[1, K.V_P])
+
+    @property
+    def exhaust_pressure_Pa(self) -> float:
+        return float(self.vs[2, K.V_P])
+
+    @property
+    def turbo_speed_rpm(self) -> float:
+        return float(self.g[K.G_OMEGA_TC] / RPM_TO_RAD_S)

@@ -1,0 +1,33 @@
+"""Compressible flow through restrictions (throttle, valves, wastegate, turbine nozzle)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def orifice_mass_flow_kg_s(cd_area_m2, p_up_Pa, T_up_K, p_down_Pa, R_J_kgK, gamma):
+    """Isentropic nozzle flow with choking (Heywood 1988 app. C, eqs C.8–C.9).
+
+    mdot = Cd A p0 / sqrt(R T0) * Psi(pr), pr = p_down / p_up,
+    Psi = sqrt(2 g/(g-1) (pr^(2/g) - pr^((g+1)/g)))  for pr > (2/(g+1))^(g/(g-1)),
+    Psi = sqrt(g) (2/(g+1))^((g+1)/(2(g-1)))          when choked.
+
+    Returns the flow from the upstream side [kg/s] (>= 0); call with swapped sides for
+    reverse flow.
+
+    >>> round(orifice_mass_flow_kg_s(1e-4, 2e5, 300.0, 0.5e5, 287.0, 1.4), 6)   # choked
+    0.046681
+    """
+    if p_up_Pa <= p_down_Pa or cd_area_m2 <= 0.0:
+        return 0.0
+    g = gamma
+    pr = p_down_Pa / p_up_Pa
+    pr_crit = (2.0 / (g + 1.0)) ** (g / (g - 1.0))
+    if pr <= pr_crit:
+        psi = math.sqrt(g) * (2.0 / (g + 1.0)) ** ((g + 1.0) / (2.0 * (g - 1.0)))
+    else:
+        psi = math.sqrt(2.0 * g / (g - 1.0) * (pr ** (2.0 / g) - pr ** ((g + 1.0) / g)))
+    return cd_area_m2 * p_up_Pa / math.sqrt(R_J_kgK * T_up_K) * psi

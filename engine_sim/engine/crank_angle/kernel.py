@@ -1,0 +1,649 @@
+"""The compiled crank-angle kernel: all cylinders, manifolds and the turbocharger in one loop.
+
+Network (filling-emptying, Heywood 1988 §14.3): ambient ─air filter─ compressor ─
+intercooler ─▶ [0] charge-air volume ─throttle─▶ [1] intake manifold ⇄ intake valves ⇄
+cylinders ⇄ exhaust valves ⇄ [2] exhaust manifold ─▶ turbine ∥ wastegate ─▶ ambient.
+
+Every volume holds masses of air (A), fuel vapour (F) and products (B) and its absolute
+internal energy U. Each step of dtheta: flows from the orifice law (valves with
+discharge coefficients vs lift, separately forward and reverse), then the first law
+dU = -p dV + dQ + sum(h dm) on every node, exactly conservative in mass and energy
+(every flow leaves one node with the enthalpy it enters the other). Temperatures from U
+by Newton; cylinders during combustion as two zones (unburned compressed
+isentropically with its heat loss; burned from the energy balance; common pressure).
+
+Combustion: Blizard–Keck / Tabaczynski entrainment, dm_e/dt = rho_u A_f (u' + S_L),
+dm_b/dt = (m_e - m_b) / tau_b, tau_b = lambda_T / S_L, flame area from a spherical flame
+centred at the head (geometry.py), turbulence by the Blizard–Keck correlation from the
+mean intake velocity measured during the intake event. Heat transfer by Woschni.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .combustion import air_viscosity_Pa_s, laminar_burning_velocity_m_s, taylor_microscale_m
+from .flow import orifice_mass_flow_kg_s
+from .geometry import (cylinder_volume_m3, flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
+                       flame_wall_areas_m2, piston_velocity_m_per_rad)
+from .heat_transfer import woschni_h_W_m2K, woschni_velocity_m_s
+from .thermo import T_from_u, lin_T, mix_uR, prod_uR
+from .turbo import compressor_efficiency, compressor_flow_kg_s, turbine_efficiency
+
+# ---- cylinder state columns
+C_MA, C_MF, C_MB, C_U, C_T, C_P = 0, 1, 2, 3, 4, 5
+C_BURN, C_MBZ, C_TU, C_TB, C_ME = 6, 7, 8, 9, 10
+C_FUEL_LEFT, C_UP0, C_L0, C_RHO_IVC = 11, 12, 13, 14
+C_VIN, C_AIN = 15, 16  # ∫ volume flow in, ∫ valve area during intake (for mean intake velocity)
+C_W, C_WP, C_QW, C_PMAX, C_APMAX = 17, 18, 19, 20, 21
+C_CA10, C_CA50, C_CA90 = 22, 23, 24
+C_TRAP_A, C_TRAP_F, C_TRAP_B = 25, 26, 27
+C_FUEL_CYC, C_HEX, C_MEX, C_MCOMB, C_PIVC, C_TIVC = 28, 29, 30, 31, 32, 33
+C_MIN_INT, C_MOUT_INT, C_MIN_EXH, C_MOUT_EXH = 34, 35, 36, 37
+C_HIN, C_HOUT, C_HFUEL, C_U_START, C_M_START = 38, 39, 40, 41, 42
+C_THETA_SPARK, C_FLAME_R = 43, 44
+C_PSPK, C_TSPK, C_VSPK, C_EXPAND = 45, 46, 47, 48
+N_CYL_STATE = 49
+
+#: columns of a working-cycle record (rec)
+REC_COLUMNS = ("cylinder", "imep_Pa", "pmep_Pa", "ca10_deg", "ca50_deg", "ca90_deg", "p_max_Pa",
+               "p_max_angle_deg", "trapped_air_kg", "trapped_fuel_kg", "residual_gas_fraction",
+               "T_exhaust_K", "heat_loss_J", "fuel_injected_kg", "work_J", "mass_in_minus_out_kg",
+               "mass_change_kg", "enthalpy_in_minus_out_J", "energy_change_J", "m_in_intake_kg",
+               "m_back_intake_kg", "m_back_exhaust_kg", "m_out_exhaust_kg", "u_prime_ivc_m_s",
+               "spark_advance_deg", "crank_angle_deg")
+N_REC = len(REC_COLUMNS)
+
+# ---- latched actuators per cylinder
+L_LIFT, L_IVT, L_EVT, L_SPARK, L_FUEL, L_SOI = 0, 1, 2, 3, 4, 5
+N_LATCH = 6
+
+# ---- commanded actuators
+A_THROTTLE, A_LIFT, A_IVT, A_EVT, A_WG, A_SPARK, A_FUEL, A_SOI, A_PHI = 0, 1, 2, 3, 4, 5, 6, 7, 8
+N_ACT = 9
+
+# ---- volume state columns
+V_MA, V_MF, V_MB, V_U, V_T, V_P = 0, 1, 2, 3, 4, 5
+N_VOL_STATE = 6
+
+# ---- globals
+G_THETA, G_OMEGA_TC, G_MDOT_AF, G_MDOT_C, G_MDOT_TH, G_MDOT_T, G_MDOT_WG = 0, 1, 2, 3, 4, 5, 6
+G_PR_C, G_ETA_C, G_ETA_T, G_T_C_OUT, G_P_TC, G_P_C = 7, 8, 9, 10, 11, 12
+G_E_TURB, G_E_COMP, G_PMAX_LAST, G_FMEP, G_MDOT_IN_CYL, G_T_EXH_VOL = 13, 14, 15, 16, 17, 18
+G_H_AMB_IN, G_H_EXH_OUT, G_M_AMB_IN, G_M_EXH_OUT, G_Q_IC, G_E_FUEL_H = 19, 20, 21, 22, 23, 24
+N_GLOBAL = 25
+
+# ---- parameters (flat array)
+(P_BORE, P_CRANK_R, P_ROD, P_VC, P_VD, P_NCYL,
+ P_DV_INT, P_NV_INT, P_DV_EXH, P_NV_EXH, P_PORT_INT, P_PORT_EXH,
+ P_IMOP0, P_EMOP0, P_DUR_EXH, P_LIFT_EXH, P_DUR_INT_MAX, P_LIFT_INT_MAX, P_DUR_INT_MIN, P_LIFT_INT_MIN,
+ P_V_CA, P_V_IM, P_V_EM,
+ P_TH_AREA, P_TH_CD, P_TH_MIN,
+ P_P_AMB, P_T_AMB, P_AF_K,
+ P_C_D2, P_C_PSI0, P_C_PHIMAX, P_C_PHIOPT, P_C_ETAMAX, P_C_KETA,
+ P_T_AREA, P_T_D, P_T_ETAMAX, P_T_BSROPT, P_WG_AREA, P_J_TC, P_TC_FRIC,
+ P_IC_EFF, P_T_IC_COOL,
+ P_T_HEAD, P_T_LINER, P_T_PISTON,
+ P_WO_C1_GE, P_WO_C1_CV, P_WO_C2,
+ P_CENT, P_CL, P_CLAM, P_R_KERNEL, P_PHI_M, P_BM, P_BPHI,
+ P_T_FUEL, P_H_VAP, P_INJ_DUR,
+ P_EXH_BACKP, P_LHV, P_HT_MULT,
+ P_HA_IM, P_TW_IM, P_HA_EM, P_TW_EM, P_C_DISS, P_UP_FLOOR) = range(69)
+N_PARAM = 69
+
+
+@njit(cache=True)
+def _lift(theta_loc, center, duration, max_lift):
+    """Valve lift [m]: sin^2 profile of the given duration around its centre angle [deg]."""
+    d = theta_loc - center
+    if d > 360.0:
+        d -= 720.0
+    elif d < -360.0:
+        d += 720.0
+    h = 0.5 * duration
+    if d <= -h or d >= h:
+        return 0.0
+    s = math.cos(math.pi * d / duration)
+    return max_lift * s * s
+
+
+@njit(cache=True)
+def _cd(lift, diam, cd_x, cd_y):
+    """Discharge coefficient vs l/D (table, clamped)."""
+    x = lift / diam
+    n = cd_x.shape[0]
+    if x <= cd_x[0]:
+        return cd_y[0]
+    if x >= cd_x[n - 1]:
+        return cd_y[n - 1]
+    i = 0
+    while cd_x[i + 1] < x:
+        i += 1
+    w = (x - cd_x[i]) / (cd_x[i + 1] - cd_x[i])
+    return cd_y[i] + w * (cd_y[i + 1] - cd_y[i])
+
+
+@njit(cache=True)
+def _in_window(a, start, end):
+    """True if angle a lies in [start, end) on the 720 deg circle."""
+    a = a % 720.0
+    start = start % 720.0
+    end = end % 720.0
+    if start <= end:
+        return start <= a < end
+    return a >= start or a < end
+
+
+@njit(cache=True)
+def _crossed(prev, now, target):
+    """True if the local angle passed ``target`` (mod 720) between prev and now (now > prev)."""
+    t = target % 720.0
+    if prev <= t < now:
+        return True
+    if prev <= t + 720.0 < now:
+        return True
+    return False
+
+
+@njit(cache=True)
+def intake_profile(P, lift_mm):
+    """(duration [deg], max lift [m]) of the intake valve for a LIFT command: the fully
+    variable valve train couples duration to lift (linear between the minimum and maximum)."""
+    lmax = P[P_LIFT_INT_MAX]
+    lmin = P[P_LIFT_INT_MIN]
+    lift = min(max(lift_mm * 1e-3, lmin), lmax)
+    w = (lift - lmin) / (lmax - lmin) if lmax > lmin else 1.0
+    dur = P[P_DUR_INT_MIN] + w * (P[P_DUR_INT_MAX] - P[P_DUR_INT_MIN])
+    return dur, lift
+
+
+@njit(cache=True)
+def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd_int_r, cd_exh_x, cd_exh_f, cd_exh_r,
+            u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
+            cs, la, act, vs, g, rec, rec_info, torque_out):
+    """Advance the engine by n_steps of dtheta_deg at constant crank speed omega_rad_s.
+
+    torque_out[k] receives the indicated crankshaft torque of step k [N m].
+    Working-cycle records are appended to ``rec`` (rows) with rec_info[0] = row count.
+    """
+    dth = dtheta_deg
+    dt = dth * math.pi / 180.0 / omega_rad_s
+    ncyl = int(P[P_NCYL])
+    B = P[P_BORE]
+    Rb = 0.5 * B
+    a_pist = 0.25 * math.pi * B * B
+    Sp = 2.0 * (2.0 * P[P_CRANK_R]) * omega_rad_s / (2.0 * math.pi)  # mean piston speed [m/s]
+    p_amb = P[P_P_AMB]
+    T_amb = P[P_T_AMB]
+    vols = (P[P_V_CA], P[P_V_IM], P[P_V_EM])
+    dm = np.zeros((ncyl + 3, 4))  # per node: d m_a, d m_f, d m_b, d U
+    cvR = np.zeros((3, 3))  # per volume: R, gamma, h
+    for step in range(n_steps):
+        theta = g[G_THETA]
+        dm[:, :] = 0.0
+        # --- volume properties
+        for j in range(3):
+            m = vs[j, V_MA] + vs[j, V_MF] + vs[j, V_MB]
+            ya = vs[j, V_MA] / m
+            yf = vs[j, V_MF] / m
+            yb = vs[j, V_MB] / m
+            u, cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, vs[j, V_T], vs[j, V_P])
+            cvR[j, 0] = R
+            cvR[j, 1] = (cv + R) / cv
+            cvR[j, 2] = u + R * vs[j, V_T]
+        torque = 0.0
+        for i in range(ncyl):
+            th0 = (theta - offsets[i]) % 720.0
+            th1 = th0 + dth
+            thm = th0 + 0.5 * dth
+            V0 = cylinder_volume_m3(th0 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
+            V1 = cylinder_volume_m3(th1 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
+            dV = V1 - V0
+            m_c = cs[i, C_MA] + cs[i, C_MF] + cs[i, C_MB]
+            ya = cs[i, C_MA] / m_c
+            yf = cs[i, C_MF] / m_c
+            yb = cs[i, C_MB] / m_c
+            p_c = cs[i, C_P]
+            T_c = cs[i, C_T]
+            u_c, cv_c, R_c = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T_c, p_c)
+            g_c = (cv_c + R_c) / cv_c
+            h_c = u_c + R_c * T_c
+            # ---------------- working-cycle record at local BDC after firing (180 deg),
+            # taken before this step's flows so that the balances of a cycle close exactly
+            if _crossed(th0, th1, 180.0):
+                _record(i, cs, la, rec, rec_info, P[P_VD], g[G_THETA])
+                cs[i, C_M_START] = m_c
+                cs[i, C_U_START] = cs[i, C_U]
+            # ---------------- valves (lift from the latched actuators)
+            dur_i, lmax_i = intake_profile(P, la[i, L_LIFT])
+            imop = P[P_IMOP0] - la[i, L_IVT]
+            emop = P[P_EMOP0] + la[i, L_EVT]
+            li = _lift(thm, imop, dur_i, lmax_i)
+            le = _lift(thm, emop, P[P_DUR_EXH], P[P_LIFT_EXH])
+            # intake valves <-> intake manifold (volume 1)
+            if li > 0.0:
+                curtain = math.pi * P[P_DV_INT] * li
+                area = min(curtain, P[P_PORT_INT]) * P[P_NV_INT]
+                pm = vs[1, V_P]
+                if pm >= p_c:
+                    cd = _cd(li, P[P_DV_INT], cd_int_x, cd_int_f)
+                    md = orifice_mass_flow_kg_s(cd * area, pm, vs[1, V_T], p_c, cvR[1, 0], cvR[1, 1]) * dt
+                    mm = vs[1, V_MA] + vs[1, V_MF] + vs[1, V_MB]
+                    fa = vs[1, V_MA] / mm
+                    ff = vs[1, V_MF] / mm
+                    fb = vs[1, V_MB] / mm
+                    dm[3 + i, 0] += md * fa
+                    dm[3 + i, 1] += md * ff
+                    dm[3 + i, 2] += md * fb
+                    dm[3 + i, 3] += md * cvR[1, 2]
+                    dm[1, 0] -= md * fa
+                    dm[1, 1] -= md * ff
+                    dm[1, 2] -= md * fb
+                    dm[1, 3] -= md * cvR[1, 2]
+                    cs[i, C_MIN_INT] += md
+                    cs[i, C_HIN] += md * cvR[1, 2]
+                    rho_m = pm / (cvR[1, 0] * vs[1, V_T])
+                    cs[i, C_VIN] += md / rho_m
+                    cs[i, C_AIN] += cd * area * dt
+                else:
+                    cd = _cd(li, P[P_DV_INT], cd_int_x, cd_int_r)
+                    md = orifice_mass_flow_kg_s(cd * area, p_c, T_c, pm, R_c, g_c) * dt
+                    dm[3 + i, 0] -= md * ya
+                    dm[3 + i, 1] -= md * yf
+                    dm[3 + i, 2] -= md * yb
+                    dm[3 + i, 3] -= md * h_c
+                    dm[1, 0] += md * ya
+                    dm[1, 1] += md * yf
+                    dm[1, 2] += md * yb
+                    dm[1, 3] += md * h_c
+                    cs[i, C_MOUT_INT] += md
+                    cs[i, C_HOUT] += md * h_c
+            if le > 0.0:
+                curtain = math.pi * P[P_DV_EXH] * le
+                area = min(curtain, P[P_PORT_EXH]) * P[P_NV_EXH]
+                pe = vs[2, V_P]
+                if p_c >= pe:
+                    cd = _cd(le, P[P_DV_EXH], cd_exh_x, cd_exh_f)
+                    md = orifice_mass_flow_kg_s(cd * area, p_c, T_c, pe, R_c, g_c) * dt
+                    dm[3 + i, 0] -= md * ya
+                    dm[3 + i, 1] -= md * yf
+                    dm[3 + i, 2] -= md * yb
+                    dm[3 + i, 3] -= md * h_c
+                    dm[2, 0] += md * ya
+                    dm[2, 1] += md * yf
+                    dm[2, 2] += md * yb
+                    dm[2, 3] += md * h_c
+                    cs[i, C_MOUT_EXH] += md
+                    cs[i, C_HOUT] += md * h_c
+                    cs[i, C_HEX] += md * T_c
+                    cs[i, C_MEX] += md
+                else:
+                    cd = _cd(le, P[P_DV_EXH], cd_exh_x, cd_exh_r)
+                    md = orifice_mass_flow_kg_s(cd * area, pe, vs[2, V_T], p_c, cvR[2, 0], cvR[2, 1]) * dt
+                    mm = vs[2, V_MA] + vs[2, V_MF] + vs[2, V_MB]
+                    fa = vs[2, V_MA] / mm
+                    ff = vs[2, V_MF] / mm
+                    fb = vs[2, V_MB] / mm
+                    dm[3 + i, 0] += md * fa
+                    dm[3 + i, 1] += md * ff
+                    dm[3 + i, 2] += md * fb
+                    dm[3 + i, 3] += md * cvR[2, 2]
+                    dm[2, 0] -= md * fa
+                    dm[2, 1] -= md * ff
+                    dm[2, 2] -= md * fb
+                    dm[2, 3] -= md * cvR[2, 2]
+                    cs[i, C_MIN_EXH] += md
+                    cs[i, C_HIN] += md * cvR[2, 2]
+            # ---------------- direct injection (evaporation takes h_vap from the charge)
+            soi = la[i, L_SOI]
+            if la[i, L_FUEL] > 0.0 and _in_window(thm, soi, soi + P[P_INJ_DUR]):
+                mf = la[i, L_FUEL] * dth / P[P_INJ_DUR]
+                mf = min(mf, cs[i, C_FUEL_LEFT])
+                if mf > 0.0:
+                    uf, _s = lin_T(u_fuel, T0, dT, P[P_T_FUEL])
+                    hf = uf + R_fuel * P[P_T_FUEL] - P[P_H_VAP]
+                    dm[3 + i, 1] += mf
+                    dm[3 + i, 3] += mf * hf
+                    cs[i, C_FUEL_LEFT] -= mf
+                    cs[i, C_FUEL_CYC] += mf
+                    cs[i, C_HFUEL] += mf * hf
+                    cs[i, C_HIN] += mf * hf
+            # ---------------- heat transfer (Woschni), zone temperatures
+            valves_open = li > 0.0 or le > 0.0
+            C1 = P[P_WO_C1_GE] if valves_open else P[P_WO_C1_CV]
+            w = C1 * Sp
+            burning = cs[i, C_BURN] > 0.5
+            if cs[i, C_EXPAND] > 0.5 and not valves_open:
+                # combustion and expansion: Woschni's combustion term against the motored
+                # pressure from the state at spark (polytropic exponent 1.33)
+                Vr = cs[i, C_VSPK]
+                p_mot = cs[i, C_PSPK] * (Vr / V0) ** 1.33
+                w = woschni_velocity_m_s(C1, Sp, P[P_WO_C2], P[P_VD], cs[i, C_TSPK], cs[i, C_PSPK], Vr, p_c, p_mot)
+            if cs[i, C_EXPAND] > 0.5 and le > 0.0:
+                cs[i, C_EXPAND] = 0.0
+            h_w = woschni_h_W_m2K(B, p_c, T_c, w) * P[P_HT_MULT]
+            s_pist = (V0 - P[P_VC]) / a_pist
+            A_head = a_pist * 1.1
+            A_pist = a_pist
+            A_liner = math.pi * B * (s_pist + P[P_VC] / a_pist)
+            Tw_mean_area = A_head * P[P_T_HEAD] + A_pist * P[P_T_PISTON] + A_liner * P[P_T_LINER]
+            A_tot = A_head + A_pist + A_liner
+            Q = 0.0
+            Qb = 0.0
+            if burning and cs[i, C_MBZ] > 1e-3 * m_c:
+                h_chamber = V0 / a_pist
+                r = cs[i, C_FLAME_R]
+                ah, al, ap = flame_wall_areas_m2(r, h_chamber, Rb)
+                ah *= 1.1
+                Ab = min(ah + al + ap, A_tot)
+                Twb = (ah * P[P_T_HEAD] + al * P[P_T_LINER] + ap * P[P_T_PISTON]) / max(ah + al + ap, 1e-12)
+                Tu = cs[i, C_TU]
+                Tb = cs[i, C_TB]
+                Qb = -h_w * Ab * (Tb - Twb) * dt
+                Qu = -h_w * (A_tot - Ab) * (Tu - (Tw_mean_area - (ah * P[P_T_HEAD] + al * P[P_T_LINER] + ap * P[P_T_PISTON])) / max(A_tot - Ab, 1e-12)) * dt
+                Q = Qb + Qu
+            else:
+                Q = -h_w * (A_tot * T_c - Tw_mean_area) * dt
+                Qu = Q
+            dm[3 + i, 3] += Q
+            cs[i, C_QW] -= Q
+            # ---------------- work
+            dm[3 + i, 3] -= p_c * dV
+            cs[i, C_W] += p_c * dV
+            if _in_window(thm, 180.0, 540.0):
+                cs[i, C_WP] += p_c * dV
+            torque += (p_c - p_amb) * piston_velocity_m_per_rad(thm * math.pi / 180.0, P[P_CRANK_R], P[P_ROD]) * a_pist
+            # ---------------- events
+            ivc = imop + 0.5 * dur_i
+            ivo = imop - 0.5 * dur_i
+            spark_at = 720.0 - act[A_SPARK]
+            if _crossed(th0, th1, ivo):
+                la[i, L_LIFT] = act[A_LIFT]
+                la[i, L_IVT] = act[A_IVT]
+                la[i, L_EVT] = act[A_EVT]
+            if _crossed(th0, th1, act[A_SOI]):
+                la[i, L_FUEL] = act[A_FUEL]
+                la[i, L_SOI] = act[A_SOI]
+                cs[i, C_FUEL_LEFT] = act[A_FUEL]
+            if _crossed(th0, th1, ivc):
+                cs[i, C_TRAP_A] = cs[i, C_MA]
+                cs[i, C_TRAP_F] = cs[i, C_MF] + cs[i, C_FUEL_LEFT]
+                cs[i, C_TRAP_B] = cs[i, C_MB]
+                cs[i, C_PIVC] = p_c
+                cs[i, C_TIVC] = T_c
+                cs[i, C_RHO_IVC] = m_c / V0
+                ubar = cs[i, C_VIN] / max(cs[i, C_AIN], 1e-12)  # mean intake velocity [m/s]
+                cs[i, C_UP0] = P[P_CENT] * 0.08 * ubar
+                cs[i, C_L0] = P[P_CL] * 0.8 * lmax_i
+                cs[i, C_VIN] = 0.0
+                cs[i, C_AIN] = 0.0
+            if cs[i, C_BURN] < 0.5 and _crossed(th0, th1, spark_at) and m_c > 0.0 and cs[i, C_MF] > 0.0:
+                la[i, L_SPARK] = act[A_SPARK]
+                cs[i, C_BURN] = 1.0
+                cs[i, C_THETA_SPARK] = spark_at
+                rho_u = m_c / V0
+                cs[i, C_ME] = rho_u * flame_volume_m3(P[P_R_KERNEL], V0 / a_pist, Rb)
+                cs[i, C_MBZ] = 0.0
+                cs[i, C_TU] = T_c
+                cs[i, C_TB] = T_c
+                cs[i, C_MCOMB] = cs[i, C_MA] + cs[i, C_MF]
+                cs[i, C_CA10] = -1.0
+                cs[i, C_CA50] = -1.0
+                cs[i, C_CA90] = -1.0
+                cs[i, C_PSPK] = p_c
+                cs[i, C_TSPK] = T_c
+                cs[i, C_VSPK] = V0
+                cs[i, C_EXPAND] = 1.0
+            # ---------------- turbulence decay between IVC and the end of combustion:
+            # dissipation eps ~ u'^3 / L acting on u'_ivc (k-equation form, Poulos & Heywood
+            # SAE 830334), not below the piston-motion turbulence floor (fraction of Sp)
+            if cs[i, C_UP0] > 0.0 and not valves_open:
+                up0 = cs[i, C_UP0]
+                up0 -= dt * P[P_C_DISS] * up0 * up0 / max(cs[i, C_L0], 1e-4)
+                cs[i, C_UP0] = max(up0, P[P_UP_FLOOR] * Sp)
+            if burning:
+                # ---------------- entrainment combustion
+                m_bz = cs[i, C_MBZ]
+                m_u = m_c - m_bz
+                Tu = cs[i, C_TU] if m_bz > 1e-3 * m_c else T_c
+                ya_u = cs[i, C_MA] / m_u
+                yf_u = cs[i, C_MF] / m_u
+                yb_u = max(1.0 - ya_u - yf_u, 0.0)
+                uu, cvu, Ru = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya_u, yf_u, yb_u, Tu, p_c)
+                rho_u = p_c / (Ru * Tu)
+                SL = laminar_burning_velocity_m_s(act[A_PHI], Tu, p_c, yb_u, P[P_PHI_M], P[P_BM], P[P_BPHI])
+                dens = rho_u / max(cs[i, C_RHO_IVC], 1e-9)
+                up = cs[i, C_UP0] * math.sqrt(max(dens, 0.0))
+                Lint = cs[i, C_L0] * dens ** -0.75
+                nu = air_viscosity_Pa_s(Tu) / rho_u
+                lam = taylor_microscale_m(Lint, max(up, 1e-3), nu, 1.0) * P[P_CLAM]
+                tau_b = lam / SL
+                h_chamber = V0 / a_pist
+                Vb = 0.0
+                if m_bz > 1e-3 * m_c:
+                    _ub, _sb, Rbz = prod_uR(u_prod, R_prod, logp, T0, dT, cs[i, C_TB], p_c)
+                    Vb = m_bz * Rbz * cs[i, C_TB] / p_c
+                elif m_bz > 0.0:
+                    Vb = m_bz / rho_u * 6.0  # burned/unburned density ratio of a young flame, ~6
+                V_flame = Vb + max(cs[i, C_ME] - m_bz, 0.0) / rho_u
+                r_f = flame_radius_for_volume_m(min(V_flame, V0), h_chamber, Rb)
+                cs[i, C_FLAME_R] = r_f
+                Af = flame_area_m2(r_f, h_chamber, Rb)
+                dme = rho_u * Af * (up + SL) * dt
+                cs[i, C_ME] = min(cs[i, C_ME] + dme, cs[i, C_MCOMB] * 1.0 + cs[i, C_MB])
+                dmb = (cs[i, C_ME] - m_bz) / tau_b * dt
+                dmb = max(min(dmb, cs[i, C_ME] - m_bz, m_u * 0.999), 0.0)
+                # burning converts unburned A+F (in their zone proportions) into products
+                da = dmb * ya_u
+                dfu = dmb * yf_u
+                cs[i, C_MA] -= da
+                cs[i, C_MF] -= dfu
+                cs[i, C_MB] += da + dfu
+                cs[i, C_MBZ] = m_bz + dmb
+                xb = (cs[i, C_MCOMB] - cs[i, C_MA] - cs[i, C_MF]) / max(cs[i, C_MCOMB], 1e-12)
+                if cs[i, C_CA10] < 0.0 and xb >= 0.1:
+                    cs[i, C_CA10] = th1
+                if cs[i, C_CA50] < 0.0 and xb >= 0.5:
+                    cs[i, C_CA50] = th1
+                if cs[i, C_CA90] < 0.0 and xb >= 0.9:
+                    cs[i, C_CA90] = th1
+                # unburned zone: isentropic compression with its heat loss
+                # unburned zone: its heat loss here, its isentropic compression in the
+                # pressure solve below
+                if m_bz > 1e-3 * m_c:
+                    cs[i, C_TU] = Tu + Qu / (max(m_u, 1e-12) * (cvu + Ru))
+                if xb > 0.995 or (le > 0.0 and th0 < 360.0):
+                    cs[i, C_BURN] = 0.0  # burned out, or the exhaust valve opened
+            if cs[i, C_PMAX] < p_c:
+                cs[i, C_PMAX] = p_c
+                cs[i, C_APMAX] = th0
+        torque_out[step] = torque
+        # ---------------- throttle: charge air (0) <-> intake manifold (1)
+        a_th = P[P_TH_AREA] * max(act[A_THROTTLE], P[P_TH_MIN])
+        _flow(0, 1, a_th * P[P_TH_CD], vs, cvR, dm, dt)
+        # ---------------- compressor: ambient -> charge air (through the intercooler)
+        p01 = p_amb - P[P_AF_K] * g[G_MDOT_AF] ** 2
+        omega_tc = g[G_OMEGA_TC]
+        pr = vs[0, V_P] / p01
+        cp_air = R_air * 3.5
+        mc = compressor_flow_kg_s(pr, omega_tc, T_amb, p01, P[P_C_D2], P[P_C_PSI0], P[P_C_PHIMAX], cp_air, 1.4, R_air)
+        bypass = 0.0
+        if pr < 1.0:
+            # below ambient pressure the compressor is passed through freely (bypass flow)
+            bypass = orifice_mass_flow_kg_s(P[P_TH_AREA], p01, T_amb, vs[0, V_P], R_air, 1.4)
+        eta_c = compressor_efficiency(mc, omega_tc, T_amb, p01, P[P_C_D2], P[P_C_PHIOPT], P[P_C_ETAMAX], P[P_C_KETA], R_air)
+        dh_is = cp_air * T_amb * (max(pr, 1.0) ** (0.4 / 1.4) - 1.0)
+        T_c_out = T_amb + dh_is / (eta_c * cp_air)
+        T_ic = T_c_out - P[P_IC_EFF] * (T_c_out - P[P_T_IC_COOL])
+        mdot_in = (mc + bypass) * dt
+        ua_ic, _s = lin_T(u_air, T0, dT, T_ic)
+        ua_amb, _s = lin_T(u_air, T0, dT, T_amb)
+        h_ic = ua_ic + R_air * T_ic
+        dm[0, 0] += mdot_in
+        dm[0, 3] += mdot_in * h_ic
+        g[G_H_AMB_IN] += mdot_in * (ua_amb + R_air * T_amb)
+        g[G_M_AMB_IN] += mdot_in
+        g[G_Q_IC] += mdot_in * (cp_air * (T_c_out - T_ic))
+        P_c = mc * dh_is / eta_c
+        g[G_MDOT_AF] = mc + bypass
+        g[G_MDOT_C] = mc + bypass
+        g[G_PR_C] = pr
+        g[G_ETA_C] = eta_c
+        g[G_T_C_OUT] = T_c_out
+        # ---------------- turbine and wastegate: exhaust manifold -> ambient
+        p4 = p_amb + P[P_EXH_BACKP]
+        pe = vs[2, V_P]
+        Te = vs[2, V_T]
+        R_e = cvR[2, 0]
+        g_e = cvR[2, 1]
+        h_e = cvR[2, 2]
+        mt = orifice_mass_flow_kg_s(P[P_T_AREA], pe, Te, p4, R_e, g_e)
+        mwg = orifice_mass_flow_kg_s(P[P_WG_AREA] * min(max(act[A_WG], 0.0), 1.0), pe, Te, p4, R_e, g_e)
+        cp_e = R_e * g_e / (g_e - 1.0)
+        dh_t = cp_e * Te * (1.0 - (p4 / pe) ** ((g_e - 1.0) / g_e)) if pe > p4 else 0.0
+        eta_t = turbine_efficiency(omega_tc, P[P_T_D], dh_t, P[P_T_ETAMAX], P[P_T_BSROPT])
+        P_t = mt * eta_t * dh_t
+        mm = vs[2, V_MA] + vs[2, V_MF] + vs[2, V_MB]
+        out = (mt + mwg) * dt
+        dm[2, 0] -= out * vs[2, V_MA] / mm
+        dm[2, 1] -= out * vs[2, V_MF] / mm
+        dm[2, 2] -= out * vs[2, V_MB] / mm
+        dm[2, 3] -= out * h_e
+        g[G_H_EXH_OUT] += out * h_e
+        g[G_M_EXH_OUT] += out
+        g[G_MDOT_T] = mt
+        g[G_MDOT_WG] = mwg
+        g[G_ETA_T] = eta_t
+        g[G_E_TURB] += P_t * dt
+        g[G_E_COMP] += P_c * dt
+        # ---------------- turbo shaft
+        omega_tc += dt * (P_t - P_c - P[P_TC_FRIC] * omega_tc * omega_tc) / (P[P_J_TC] * max(omega_tc, 100.0))
+        g[G_OMEGA_TC] = max(omega_tc, 100.0)
+        # ---------------- manifold wall heat transfer (lumped conductance to a wall temperature)
+        dm[1, 3] += P[P_HA_IM] * (P[P_TW_IM] - vs[1, V_T]) * dt
+        dm[2, 3] += P[P_HA_EM] * (P[P_TW_EM] - vs[2, V_T]) * dt
+        g[G_Q_IC] -= (P[P_HA_IM] * (P[P_TW_IM] - vs[1, V_T]) + P[P_HA_EM] * (P[P_TW_EM] - vs[2, V_T])) * dt
+        # ---------------- apply the node balances, new temperatures and pressures
+        for j in range(3):
+            vs[j, V_MA] += dm[j, 0]
+            vs[j, V_MF] += dm[j, 1]
+            vs[j, V_MB] += dm[j, 2]
+            vs[j, V_U] += dm[j, 3]
+            m = vs[j, V_MA] + vs[j, V_MF] + vs[j, V_MB]
+            T = T_from_u(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
+                         vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, vs[j, V_U] / m, vs[j, V_P], vs[j, V_T])
+            _u, _cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
+                                vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, T, vs[j, V_P])
+            vs[j, V_T] = T
+            vs[j, V_P] = m * R * T / vols[j]
+        for i in range(ncyl):
+            th1 = (theta - offsets[i]) % 720.0 + dth
+            V1 = cylinder_volume_m3(th1 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
+            cs[i, C_MA] += dm[3 + i, 0]
+            cs[i, C_MF] += dm[3 + i, 1]
+            cs[i, C_MB] += dm[3 + i, 2]
+            cs[i, C_U] += dm[3 + i, 3]
+            m = cs[i, C_MA] + cs[i, C_MF] + cs[i, C_MB]
+            ya = cs[i, C_MA] / m
+            yf = cs[i, C_MF] / m
+            yb = cs[i, C_MB] / m
+            p_old = cs[i, C_P]
+            if cs[i, C_BURN] > 0.5 and cs[i, C_MBZ] > 1e-3 * m:
+                # two-zone solve at common pressure
+                m_bz = cs[i, C_MBZ]
+                m_u = m - m_bz
+                ya_u = cs[i, C_MA] / m_u
+                yf_u = cs[i, C_MF] / m_u
+                yb_u = max(1.0 - ya_u - yf_u, 0.0)
+                Tu0 = cs[i, C_TU]
+                p = p_old
+                Tu = Tu0
+                Tb = cs[i, C_TB]
+                for _it in range(4):
+                    uu, cvu, Ru = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya_u, yf_u, yb_u, Tu0, p)
+                    Tu = Tu0 * (p / p_old) ** (Ru / (cvu + Ru))
+                    uu, cvu, Ru = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya_u, yf_u, yb_u, Tu, p)
+                    ub_t = (cs[i, C_U] - m_u * uu) / m_bz
+                    Tb = T_from_u(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, 0.0, 0.0, 1.0, ub_t, p, max(Tb, Tu))
+                    _ub, _cvb, Rbz = prod_uR(u_prod, R_prod, logp, T0, dT, Tb, p)
+                    p = (m_u * Ru * Tu + m_bz * Rbz * Tb) / V1
+                cs[i, C_TU] = Tu
+                cs[i, C_TB] = Tb
+                cs[i, C_P] = p
+                cs[i, C_T] = p * V1 / (m * (ya * R_air + yf * R_fuel + yb * Rbz))
+            else:
+                u_t = cs[i, C_U] / m
+                T = T_from_u(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_t, p_old, cs[i, C_T])
+                _u, _cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p_old)
+                cs[i, C_T] = T
+                cs[i, C_P] = m * R * T / V1
+                if cs[i, C_BURN] > 0.5:
+                    # young flame: unburned temperature isentropic from the state at spark
+                    cs[i, C_TU] = cs[i, C_TSPK] * (cs[i, C_P] / cs[i, C_PSPK]) ** (R / (_cv + R))
+                    cs[i, C_TB] = T
+        g[G_THETA] = (theta + dth) % 720.0
+
+
+@njit(cache=True)
+def _flow(a, b, cd_area, vs, cvR, dm, dt):
+    """Orifice flow between volumes a and b in whichever direction the pressures drive it."""
+    if vs[a, V_P] >= vs[b, V_P]:
+        up, dn = a, b
+    else:
+        up, dn = b, a
+    md = orifice_mass_flow_kg_s(cd_area, vs[up, V_P], vs[up, V_T], vs[dn, V_P], cvR[up, 0], cvR[up, 1]) * dt
+    m = vs[up, V_MA] + vs[up, V_MF] + vs[up, V_MB]
+    fa = vs[up, V_MA] / m
+    ff = vs[up, V_MF] / m
+    fb = vs[up, V_MB] / m
+    h = cvR[up, 2]
+    dm[up, 0] -= md * fa
+    dm[up, 1] -= md * ff
+    dm[up, 2] -= md * fb
+    dm[up, 3] -= md * h
+    dm[dn, 0] += md * fa
+    dm[dn, 1] += md * ff
+    dm[dn, 2] += md * fb
+    dm[dn, 3] += md * h
+
+
+@njit(cache=True)
+def _record(i, cs, la, rec, rec_info, V_d, theta):
+    """Append cylinder i's working-cycle record and reset its cycle accumulators."""
+    k = int(rec_info[0])
+    if k < rec.shape[0]:
+        rec[k, 0] = i
+        rec[k, 1] = cs[i, C_W] / V_d
+        rec[k, 2] = cs[i, C_WP] / V_d
+        # angles relative to firing TDC, -360..360 deg (NaN when not reached)
+        for col, c in ((3, C_CA10), (4, C_CA50), (5, C_CA90)):
+            rec[k, col] = (cs[i, c] + 360.0) % 720.0 - 360.0 if cs[i, c] >= 0.0 else np.nan
+        rec[k, 6] = cs[i, C_PMAX]
+        rec[k, 7] = (cs[i, C_APMAX] + 360.0) % 720.0 - 360.0
+        rec[k, 8] = cs[i, C_TRAP_A]
+        rec[k, 9] = cs[i, C_TRAP_F]
+        rec[k, 10] = cs[i, C_TRAP_B] / max(cs[i, C_TRAP_A] + cs[i, C_TRAP_F] + cs[i, C_TRAP_B], 1e-12)
+        rec[k, 11] = cs[i, C_HEX] / max(cs[i, C_MEX], 1e-12)
+        rec[k, 12] = cs[i, C_QW]
+        rec[k, 13] = cs[i, C_FUEL_CYC]
+        rec[k, 14] = cs[i, C_W]
+        rec[k, 15] = cs[i, C_MIN_INT] - cs[i, C_MOUT_INT] + cs[i, C_MIN_EXH] - cs[i, C_MOUT_EXH] + cs[i, C_FUEL_CYC]
+        rec[k, 16] = (cs[i, C_MA] + cs[i, C_MF] + cs[i, C_MB]) - cs[i, C_M_START]
+        rec[k, 17] = cs[i, C_HIN] - cs[i, C_HOUT]
+        rec[k, 18] = cs[i, C_U] - cs[i, C_U_START]
+        rec[k, 19] = cs[i, C_MIN_INT]
+        rec[k, 20] = cs[i, C_MOUT_INT]
+        rec[k, 21] = cs[i, C_MIN_EXH]
+        rec[k, 22] = cs[i, C_MOUT_EXH]
+        rec[k, 23] = cs[i, C_UP0]
+        rec[k, 24] = la[i, L_SPARK]
+        rec[k, 25] = theta
+        rec_info[0] = k + 1
+    for c in (C_W, C_WP, C_QW, C_PMAX, C_FUEL_CYC, C_HEX, C_MEX, C_MIN_INT, C_MOUT_INT, C_MIN_EXH,
+              C_MOUT_EXH, C_HIN, C_HOUT, C_HFUEL):
+        cs[i, c] = 0.0
+    for c in (C_CA10, C_CA50, C_CA90):
+        cs[i, c] = -1.0

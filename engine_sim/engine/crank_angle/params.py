@@ -1,0 +1,204 @@
+"""Parameters of the crank-angle engine (YAML schema, SI units in the key names)."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from engine_sim.maps import CurveSpec
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class GeometryParams(_Strict):
+    bore_m: float = Field(gt=0.03, lt=0.2)
+    stroke_m: float = Field(gt=0.03, lt=0.25)
+    rod_length_m: float = Field(gt=0.05, lt=0.5)
+    compression_ratio: float = Field(gt=5, lt=20)
+    n_cylinders: int = Field(ge=1, le=8)
+    firing_order: list[int]
+
+    @model_validator(mode="after")
+    def _check(self) -> "GeometryParams":
+        if sorted(self.firing_order) != list(range(1, self.n_cylinders + 1)):
+            raise ValueError(f"firing_order: must be a permutation of 1..{self.n_cylinders}")
+        if self.rod_length_m <= 0.5 * self.stroke_m * 1.5:
+            raise ValueError("rod_length_m: too short for the stroke (rod/crank ratio below 1.5)")
+        return self
+
+    @property
+    def displacement_per_cylinder_m3(self) -> float:
+        return 0.25 * math.pi * self.bore_m ** 2 * self.stroke_m
+
+    @property
+    def clearance_volume_m3(self) -> float:
+        return self.displacement_per_cylinder_m3 / (self.compression_ratio - 1.0)
+
+
+class IntakeValveParams(_Strict):
+    diameter_m: float = Field(gt=0.01, lt=0.08)
+    count: int = Field(ge=1, le=3)
+    port_area_m2: float = Field(gt=0, description="port throat area per valve; caps the curtain area")
+    max_lift_m: float = Field(gt=0.001, lt=0.02)
+    min_lift_m: float = Field(gt=0, lt=0.005)
+    duration_at_max_lift_deg: float = Field(gt=90, lt=360)
+    duration_at_min_lift_deg: float = Field(gt=40, lt=360)
+    max_opening_point_deg: float = Field(gt=360, lt=600, description="crank angle of maximum lift, 0 = firing TDC")
+    cd_forward: CurveSpec = Field(description="x: l/D, values: discharge coefficient into the cylinder")
+    cd_reverse: CurveSpec = Field(description="x: l/D, values: discharge coefficient out of the cylinder")
+
+
+class ExhaustValveParams(_Strict):
+    diameter_m: float = Field(gt=0.01, lt=0.08)
+    count: int = Field(ge=1, le=3)
+    port_area_m2: float = Field(gt=0)
+    max_lift_m: float = Field(gt=0.001, lt=0.02)
+    duration_deg: float = Field(gt=90, lt=360)
+    max_opening_point_deg: float = Field(gt=120, lt=360)
+    cd_forward: CurveSpec = Field(description="out of the cylinder")
+    cd_reverse: CurveSpec = Field(description="back into the cylinder")
+
+
+class ValvesParams(_Strict):
+    intake: IntakeValveParams
+    exhaust: ExhaustValveParams
+
+
+class ManifoldParams(_Strict):
+    charge_air_volume_m3: float = Field(gt=1e-4, lt=0.05)
+    intake_volume_m3: float = Field(gt=1e-4, lt=0.05)
+    exhaust_volume_m3: float = Field(gt=1e-4, lt=0.05)
+    intake_wall_conductance_W_per_K: float = Field(ge=0, description="h A of the intake manifold walls")
+    intake_wall_temperature_K: float = Field(gt=250, lt=500)
+    exhaust_wall_conductance_W_per_K: float = Field(ge=0, description="h A of the exhaust manifold walls")
+    exhaust_wall_temperature_K: float = Field(gt=300, lt=1300)
+
+
+class ThrottleParams(_Strict):
+    diameter_m: float = Field(gt=0.01, lt=0.15)
+    discharge_coefficient: float = Field(gt=0.3, le=1.0)
+    min_open_fraction: float = Field(ge=0, lt=0.1, description="leakage area share of the closed plate")
+
+
+class AirFilterParams(_Strict):
+    loss_coefficient_Pa_s2_per_kg2: float = Field(ge=0, description="dp = k mdot^2")
+
+
+class TurbochargerParams(_Strict):
+    compressor_diameter_m: float = Field(gt=0.01, lt=0.2)
+    compressor_psi0: float = Field(gt=0.2, lt=1.5, description="isentropic head coefficient at zero flow")
+    compressor_phi_max: float = Field(gt=0.02, lt=1.0, description="flow coefficient at zero head")
+    compressor_phi_opt: float = Field(gt=0.01, lt=1.0)
+    compressor_eta_max: float = Field(gt=0.4, lt=0.9)
+    compressor_eta_curvature: float = Field(gt=0)
+    turbine_area_m2: float = Field(gt=1e-5, lt=0.01, description="effective nozzle area")
+    turbine_diameter_m: float = Field(gt=0.01, lt=0.2)
+    turbine_eta_max: float = Field(gt=0.3, lt=0.9)
+    turbine_bsr_opt: float = Field(gt=0.3, lt=1.0)
+    wastegate_area_m2: float = Field(gt=0, lt=0.01)
+    inertia_kg_m2: float = Field(gt=1e-7, lt=1e-3)
+    friction_W_s2: float = Field(ge=0, description="bearing loss P = k omega^2")
+    max_speed_rpm: float = Field(gt=1e4, lt=4e5)
+
+
+class IntercoolerParams(_Strict):
+    effectiveness: float = Field(ge=0, le=1)
+
+
+class WallParams(_Strict):
+    head_K: float = Field(gt=300, lt=800)
+    liner_K: float = Field(gt=300, lt=700)
+    piston_K: float = Field(gt=300, lt=800)
+
+
+class WoschniParams(_Strict):
+    model: Literal["woschni"] = "woschni"
+    C1_gas_exchange: float = 6.18
+    C1_compression: float = 2.28
+    C2_m_per_sK: float = 3.24e-3
+    multiplier: float = Field(1.0, gt=0, lt=5)
+
+
+class LaminarParams(_Strict):
+    phi_m: float = 1.13
+    B_m_cm_s: float = 26.32
+    B_phi_cm_s: float = -84.72
+
+
+class EntrainmentParams(_Strict):
+    model: Literal["entrainment"] = "entrainment"
+    turbulence_multiplier: float = Field(gt=0, lt=20)
+    integral_scale_multiplier: float = Field(gt=0, lt=20)
+    taylor_multiplier: float = Field(gt=0, lt=20)
+    kernel_radius_m: float = Field(gt=1e-4, lt=0.01)
+    dissipation_coefficient: float = Field(ge=0, lt=10, description="C_eps of du'/dt = -C_eps u'^2 / L after IVC")
+    piston_turbulence_floor: float = Field(ge=0, lt=2, description="u' not below this fraction of the mean piston speed")
+    laminar: LaminarParams = LaminarParams()
+
+
+class InjectionParams(_Strict):
+    start_deg: float = Field(gt=360, lt=600, description="start of injection, 0 = firing TDC (DI in the intake stroke)")
+    duration_deg: float = Field(gt=1, lt=200)
+    fuel_temperature_K: float = Field(gt=250, lt=450)
+    latent_heat_J_per_kg: float = Field(gt=0, lt=1e6)
+
+
+class OilParams(_Strict):
+    vogel_A_Pa_s: float = Field(gt=0)
+    vogel_B_K: float = Field(gt=0)
+    vogel_C_K: float = Field(gt=0, lt=250)
+
+
+class ChenFlynnParams(_Strict):
+    model: Literal["chen_flynn"] = "chen_flynn"
+    A_Pa: float = Field(ge=0)
+    B: float = Field(ge=0, description="per Pa of peak pressure")
+    C_Pa_s_per_m: float = Field(ge=0)
+    D_Pa_s2_per_m2: float = Field(ge=0)
+    oil: OilParams
+    reference_oil_temperature_K: float = Field(gt=250, lt=450)
+    viscosity_exponent: float = Field(ge=0, le=1)
+
+
+class FuelSurrogateParams(_Strict):
+    species: str = Field(description="species of Cantera's nasa_gas.yaml, e.g. 'C8H18,isooctane'")
+    density_kg_per_m3: float = Field(gt=500, lt=1100, description="liquid density at 15 degC")
+
+
+class KnockParams(_Strict):
+    full_load_ca50_deg: CurveSpec = Field(
+        description="x: speed [1/min], values: knock-limited CA50 at full load [deg after TDC]")
+
+
+class NumericsParams(_Strict):
+    step_deg: float = Field(gt=0.05, le=2.0)
+
+
+class CrankAngleEngineParams(_Strict):
+    """Parameters of the ``crank_angle`` engine."""
+
+    model: Literal["crank_angle"] = "crank_angle"
+    geometry: GeometryParams
+    valves: ValvesParams
+    manifolds: ManifoldParams
+    throttle: ThrottleParams
+    air_filter: AirFilterParams
+    turbocharger: TurbochargerParams
+    intercooler: IntercoolerParams
+    walls: WallParams
+    heat_transfer: WoschniParams = Field(discriminator="model")
+    combustion: EntrainmentParams = Field(discriminator="model")
+    injection: InjectionParams
+    friction: ChenFlynnParams = Field(discriminator="model")
+    fuel: FuelSurrogateParams
+    knock: KnockParams
+    exhaust_back_pressure_Pa: float = Field(ge=0, lt=1e5, description="catalyst + silencer, constant")
+    inertia_kg_m2: float = Field(gt=0.01, lt=5)
+    idle_speed_rpm: float = Field(gt=300, lt=1500)
+    stall_speed_rpm: float = Field(gt=50, lt=1000)
+    max_speed_rpm: float = Field(gt=2000, lt=12000)
+    numerics: NumericsParams

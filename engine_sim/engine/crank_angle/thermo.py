@@ -1,0 +1,243 @@
+"""Gas properties of the engine's working fluid, tabulated once from Cantera.
+
+The in-cylinder and manifold gas is a mixture of three lumped components, each with a
+mass fraction: fresh air (A), fuel vapour (F) and combustion products (B). Properties
+come from NASA polynomials through Cantera (``nasa_gas.yaml``, McBride et al., NASA
+TP-2002-211556), as absolute (formation-inclusive) specific internal energies, so that
+the fuel's heat of combustion appears by itself when A + F turns into B:
+
+- air: dry air, O2 20.95 %, N2 78.08 %, Ar 0.93 % by volume (ISO 2533), frozen;
+- fuel vapour: the surrogate species (default iso-octane, ``C8H18,isooctane``), frozen;
+- products of a mixture at equivalence ratio phi: chemical equilibrium (``equilibrate
+  ('TP')``) at T and p above the freeze temperature, composition frozen at the freeze
+  temperature below it (the exhaust composition of SI engines freezes in expansion,
+  Heywood 1988 §4.9).
+
+Tables: T on a uniform grid, products on (phi, log p, T). The compiled look-ups
+interpolate linearly. Tables are cached on disk (keyed by their inputs and the Cantera
+version) so a run never calls Cantera in its hot loop.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+R_UNIVERSAL = 8.314462618  # [J/(mol K)], CODATA 2018
+AIR_X = {"O2": 0.2095, "N2": 0.7808, "Ar": 0.0093}
+PRODUCT_SPECIES = ("CO2", "H2O", "CO", "H2", "O2", "N2", "Ar", "OH", "H", "O", "NO", "N", "NO2", "N2O", "HO2")
+
+T_MIN_K = 200.0
+T_MAX_K = 3600.0
+DT_K = 10.0
+P_GRID_PA = np.array([0.3e5, 1.5e5, 6.0e5, 25.0e5, 100.0e5, 300.0e5])
+PHI_GRID = np.array([0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.6])
+T_FREEZE_K = 1800.0
+_TABLE_VERSION = 2
+
+
+@dataclass(frozen=True)
+class ThermoTables:
+    """Tabulated properties; all energies absolute (formation included) [J/kg]."""
+
+    fuel_species: str
+    T0_K: float
+    dT_K: float
+    u_air: np.ndarray  # (nT,)
+    u_fuel: np.ndarray  # (nT,)
+    R_air: float  # [J/(kg K)]
+    R_fuel: float
+    logp_grid: np.ndarray  # ln(p/Pa), (np,)
+    phi_grid: np.ndarray  # (nphi,)
+    u_prod: np.ndarray  # (nphi, np, nT)
+    R_prod: np.ndarray  # (nphi, np, nT)
+    afr_stoich: float  # stoichiometric air/fuel mass ratio [-]
+    lhv_J_per_kg: float  # lower heating value at 298.15 K [J/kg]
+    fuel_C: float  # atoms per molecule
+    fuel_H: float
+    fuel_O: float
+
+    @property
+    def T_K(self) -> np.ndarray:
+        return self.T0_K + self.dT_K * np.arange(self.u_air.size)
+
+    def products_at(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
+        """Product tables (np, nT) for one equivalence ratio, linear in phi (clamped)."""
+        g = self.phi_grid
+        x = float(np.clip(phi, g[0], g[-1]))
+        j = int(min(np.searchsorted(g, x, side="right") - 1, g.size - 2))
+        w = (x - g[j]) / (g[j + 1] - g[j])
+        u = (1 - w) * self.u_prod[j] + w * self.u_prod[j + 1]
+        R = (1 - w) * self.R_prod[j] + w * self.R_prod[j + 1]
+        return np.ascontiguousarray(u), np.ascontiguousarray(R)
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("VCAL_CACHE_DIR") or os.path.join(os.environ.get("XDG_CACHE_HOME", str(Path.home() / ".cache")), "vcal")
+    p = Path(base) / "thermo"
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def build_tables(fuel_species: str = "C8H18,isooctane") -> ThermoTables:
+    """Tabulate the properties (or load them from the disk cache)."""
+    import cantera as ct
+
+    key = json.dumps({"v": _TABLE_VERSION, "fuel": fuel_species, "ct": ct.__version__, "T": [T_MIN_K, T_MAX_K, DT_K],
+                      "p": P_GRID_PA.tolist(), "phi": PHI_GRID.tolist(), "freeze": T_FREEZE_K})
+    h = hashlib.sha256(key.encode()).hexdigest()[:16]
+    path = _cache_dir() / f"tables-{h}.npz"
+    if path.exists():
+        try:
+            d = np.load(path, allow_pickle=False)
+            return ThermoTables(fuel_species, float(d["T0"]), float(d["dT"]), d["u_air"], d["u_fuel"],
+                                float(d["R_air"]), float(d["R_fuel"]), d["logp"], d["phi"], d["u_prod"],
+                                d["R_prod"], float(d["afr"]), float(d["lhv"]), float(d["C"]), float(d["H"]),
+                                float(d["O"]))
+        except (OSError, KeyError, ValueError):
+            path.unlink(missing_ok=True)
+    tables = _compute_tables(fuel_species)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, T0=tables.T0_K, dT=tables.dT_K, u_air=tables.u_air, u_fuel=tables.u_fuel, R_air=tables.R_air,
+             R_fuel=tables.R_fuel, logp=tables.logp_grid, phi=tables.phi_grid, u_prod=tables.u_prod,
+             R_prod=tables.R_prod, afr=tables.afr_stoich, lhv=tables.lhv_J_per_kg, C=tables.fuel_C,
+             H=tables.fuel_H, O=tables.fuel_O)
+    os.replace(tmp, path)
+    return tables
+
+
+def _compute_tables(fuel_species: str) -> ThermoTables:
+    import cantera as ct
+
+    lib = {s.name: s for s in ct.Species.list_from_file("nasa_gas.yaml")}
+    if fuel_species not in lib:
+        raise ValueError(f"fuel species '{fuel_species}' is not in Cantera's nasa_gas.yaml")
+    names = [fuel_species] + list(PRODUCT_SPECIES)
+    gas = ct.Solution(thermo="ideal-gas", species=[lib[n] for n in names])
+    fuel = lib[fuel_species]
+    C = fuel.composition.get("C", 0.0)
+    H = fuel.composition.get("H", 0.0)
+    O = fuel.composition.get("O", 0.0)
+    o2_stoich = C + H / 4.0 - O / 2.0  # mol O2 per mol fuel for complete combustion
+    T = np.arange(T_MIN_K, T_MAX_K + 0.5 * DT_K, DT_K)
+    nT = T.size
+    air = ",".join(f"{k}:{v}" for k, v in AIR_X.items())
+
+    def frozen_u(X: str) -> tuple[np.ndarray, float]:
+        u = np.empty(nT)
+        for i, t in enumerate(T):
+            gas.TPX = t, 101325.0, X
+            u[i] = gas.int_energy_mass
+        return u, R_UNIVERSAL / (gas.mean_molecular_weight * 1e-3)
+
+    u_air, R_air = frozen_u(air)
+    u_fuel, R_fuel = frozen_u(f"{fuel_species}:1")
+    gas.TPX = 298.15, 101325.0, air
+    M_air = gas.mean_molecular_weight
+    afr = o2_stoich / AIR_X["O2"] * M_air / (gas.molecular_weights[0])
+    # lower heating value: fuel + stoichiometric O2 -> CO2 + H2O(g) at 298.15 K
+    gas.TPX = 298.15, 101325.0, {fuel_species: 1.0, "O2": o2_stoich}
+    h_r, y_f = gas.enthalpy_mass, gas.Y[0]
+    gas.TPX = 298.15, 101325.0, {"CO2": C, "H2O": H / 2.0}
+    lhv = (h_r - gas.enthalpy_mass) / y_f
+
+    nP, nphi = P_GRID_PA.size, PHI_GRID.size
+    u_prod = np.empty((nphi, nP, nT))
+    R_prod = np.empty((nphi, nP, nT))
+    iF = T.searchsorted(T_FREEZE_K)
+    for a, phi in enumerate(PHI_GRID):
+        X0 = {fuel_species: phi / o2_stoich}
+        for k, v in AIR_X.items():
+            X0[k] = v / AIR_X["O2"]
+        for b, p in enumerate(P_GRID_PA):
+            gas.TPX = 2000.0, p, X0
+            gas.equilibrate("TP")
+            for i in range(nT - 1, -1, -1):
+                t = T[i]
+                if i >= iF:
+                    gas.TP = t, p
+                    gas.equilibrate("TP")
+                    if i == iF:
+                        X_frozen = gas.X.copy()
+                else:
+                    gas.TPX = t, p, X_frozen
+                u_prod[a, b, i] = gas.int_energy_mass
+                R_prod[a, b, i] = R_UNIVERSAL / (gas.mean_molecular_weight * 1e-3)
+    return ThermoTables(fuel_species, float(T[0]), DT_K, u_air, u_fuel, float(R_air), float(R_fuel),
+                        np.log(P_GRID_PA), PHI_GRID.copy(), u_prod, R_prod, float(afr), float(lhv), C, H, O)
+
+
+# ------------------------------------------------------------------ compiled look-ups
+
+@njit(cache=True)
+def lin_T(table, T0, dT, T):
+    """Linear look-up on the uniform temperature grid (clamped); returns (value, slope)."""
+    x = (T - T0) / dT
+    n = table.shape[0]
+    if x <= 0.0:
+        i = 0
+        w = 0.0
+    elif x >= n - 1:
+        i = n - 2
+        w = 1.0
+    else:
+        i = int(x)
+        w = x - i
+    slope = (table[i + 1] - table[i]) / dT
+    return table[i] + w * (table[i + 1] - table[i]), slope
+
+
+@njit(cache=True)
+def prod_uR(u_prod, R_prod, logp_grid, T0, dT, T, p):
+    """Products' u [J/kg], du/dT [J/(kg K)] and R [J/(kg K)] at (T, p), bilinear in (ln p, T)."""
+    lp = np.log(max(p, 1.0))
+    n = logp_grid.shape[0]
+    if lp <= logp_grid[0]:
+        j = 0
+        wp = 0.0
+    elif lp >= logp_grid[n - 1]:
+        j = n - 2
+        wp = 1.0
+    else:
+        j = 0
+        while logp_grid[j + 1] < lp:
+            j += 1
+        wp = (lp - logp_grid[j]) / (logp_grid[j + 1] - logp_grid[j])
+    u0, s0 = lin_T(u_prod[j], T0, dT, T)
+    u1, s1 = lin_T(u_prod[j + 1], T0, dT, T)
+    r0, _ = lin_T(R_prod[j], T0, dT, T)
+    r1, _ = lin_T(R_prod[j + 1], T0, dT, T)
+    return (1 - wp) * u0 + wp * u1, (1 - wp) * s0 + wp * s1, (1 - wp) * r0 + wp * r1
+
+
+@njit(cache=True)
+def mix_uR(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p):
+    """Mixture u, cv and R for mass fractions (ya, yf, yb) at (T, p)."""
+    ua, sa = lin_T(th_air, T0, dT, T)
+    uf, sf = lin_T(th_fuel, T0, dT, T)
+    ub, sb, rb = prod_uR(u_prod, R_prod, logp, T0, dT, T, p)
+    u = ya * ua + yf * uf + yb * ub
+    cv = ya * sa + yf * sf + yb * sb
+    R = ya * R_air + yf * R_fuel + yb * rb
+    return u, cv, R
+
+
+@njit(cache=True)
+def T_from_u(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_target, p, T_guess):
+    """Temperature [K] of a mixture with specific internal energy u_target (Newton)."""
+    T = T_guess
+    for _ in range(30):
+        u, cv, _R = mix_uR(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p)
+        dTn = (u_target - u) / cv
+        T += dTn
+        if T < T0:
+            T = T0
+        if abs(dTn) < 1e-6:
+            break
+    return T
