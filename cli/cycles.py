@@ -90,3 +90,152 @@ def show_command(
         except OSError as exc:
             _fail(f"{plot}: cannot write the plot ({exc.strerror or exc})")
         console.print(f"plot written to {written}", highlight=False, markup=False)
+
+
+@app.command("gears")
+def gears_command(
+    vehicle: Annotated[Path, typer.Argument(help="GTR 15 vehicle-data YAML (e.g. configs/vehicles/premium_small_6mt_gtr15.yaml).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Schedule file: .csv or .h5.")],
+    cycle: Annotated[str, typer.Option("--cycle", help="Cycle: wltc (class from the vehicle data).")] = "wltc",
+    wltc_class: Annotated[Optional[str], typer.Option("--class", help="Force the WLTC class (1, 2, 3a, 3b).")] = None,
+) -> None:
+    """UN GTR 15 gear and clutch schedule: WLTC class, downscaling, capping, Annex 2 gears."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from engine_sim.config import ConfigError
+    from engine_sim.cycles.vehicle_data import load_gtr15_vehicle, wltc_gear_schedule
+
+    if cycle.lower() != "wltc":
+        _fail(f"--cycle: only 'wltc' is supported, got {cycle!r}")
+    if wltc_class is not None and wltc_class not in ("1", "2", "3a", "3b"):
+        _fail(f"--class: expected one of 1, 2, 3a, 3b, got {wltc_class!r}")
+    suffix = output.suffix.lower()
+    if suffix not in (".csv", ".h5", ".hdf5"):
+        _fail(f"{output}: output must end in .csv or .h5")
+    try:
+        data = load_gtr15_vehicle(vehicle)
+        res = wltc_gear_schedule(data, wltc_class)
+    except (ConfigError, ValueError) as exc:
+        _fail(str(exc))
+    try:
+        _write_schedule(res, output)
+    except OSError as exc:
+        _fail(f"{output}: cannot write ({exc.strerror or exc})")
+    s = res.schedule
+    table = Table(title=f"GTR 15 gear schedule: {data.name}")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    rows = [
+        ("WLTC class", res.wltc_class),
+        ("PMR [W/kg]", "-" if res.pmr_W_per_kg is None else f"{res.pmr_W_per_kg:.1f}"),
+        ("r_max [-]", f"{res.r_max:.3f}"),
+        ("f_dsc [-]", f"{res.f_dsc:.3f}"),
+        ("v_cap [km/h]", "-" if res.v_cap_kmh is None else f"{res.v_cap_kmh:g}"),
+        ("d_cycle [m]", f"{res.distance_m:.1f}"),
+        ("v_max vehicle [km/h] / ng_vmax", f"{s.v_max_vehicle_kmh:.1f} / {s.ng_vmax}"),
+        ("n_max1/2/3 [1/min]", f"{s.n_max1_rpm:.0f} / {s.n_max2_rpm:.0f} / {s.n_max3_rpm:.0f}"),
+        ("n_min_drive set [1/min]", f"{s.n_min_drive_rpm['set']:.0f}"),
+        ("average gear (v >= 1 km/h)", f"{s.average_gear:.4f}"),
+    ]
+    for k, v in rows:
+        table.add_row(k, v)
+    console = Console()
+    console.print(table)
+    console.print(f"schedule written to {output}", highlight=False, markup=False)
+
+
+def _write_schedule(res, output: Path) -> None:
+    import numpy as np
+
+    c = res.cycle
+    s = res.schedule
+    v = np.round(c.v_mps * 3.6, 1)
+    if output.suffix.lower() == ".csv":
+        lines = [f"# {c.source}", "time_s,speed_kmh,gear,clutch_disengaged,clutch_undefined"]
+        lines += [f"{t:g},{vi:.1f},{g},{int(d)},{int(u)}" for t, vi, g, d, u in
+                  zip(c.t_s, v, s.gear, s.clutch_disengaged, s.clutch_undefined)]
+        output.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        return
+    import h5py
+
+    tmp = output.with_name(output.name + ".tmp")
+    with h5py.File(tmp, "w") as f:
+        f.attrs["source"] = c.source
+        f.attrs["wltc_class"] = res.wltc_class
+        f.attrs["f_dsc"] = res.f_dsc
+        for name, data, unit in (("time_s", c.t_s, "s"), ("speed_kmh", v, "km/h"),
+                                 ("gear", s.gear.astype(np.int8), "1"),
+                                 ("clutch_disengaged", s.clutch_disengaged, "1"),
+                                 ("clutch_undefined", s.clutch_undefined, "1")):
+            f.create_dataset(name, data=data).attrs["units"] = unit
+    tmp.replace(output)
+
+
+@app.command("random")
+def random_command(
+    output: Annotated[Path, typer.Option("-o", "--output", help="CSV file (time_s, speed_kmh).")],
+    kind: Annotated[str, typer.Option("--kind", help="rde (90-120 min) or lab (about 20 min).")] = "rde",
+    severity: Annotated[str, typer.Option("--severity", help="soft, normal or aggressive.")] = "normal",
+    seed: Annotated[int, typer.Option("--seed", help="Random seed; the same seed gives the same trip.")] = 0,
+) -> None:
+    """Generate a random RDE-like trip that passes the trip checks."""
+    from engine_sim.cycles.random_trip import TripGenerationError, random_trip, write_trip_csv
+
+    if kind not in ("rde", "lab"):
+        _fail(f"--kind: expected rde or lab, got {kind!r}")
+    if severity not in ("soft", "normal", "aggressive"):
+        _fail(f"--severity: expected soft, normal or aggressive, got {severity!r}")
+    try:
+        trip, check = random_trip(kind, severity, seed)
+    except TripGenerationError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(1)
+    try:
+        write_trip_csv(trip, output)
+    except OSError as exc:
+        _fail(f"{output}: cannot write ({exc.strerror or exc})")
+    st = check.stats
+    typer.echo(f"{trip.name}: {st['duration_min']:.1f} min, {st['distance_km']:.2f} km, all "
+               f"{len(check.criteria)} checks passed; written to {output}")
+
+
+@app.command("check")
+def check_command(
+    trip: Annotated[Path, typer.Argument(help="Speed profile CSV (time_s, speed_kmh).")],
+    kind: Annotated[str, typer.Option("--kind", help="rde or lab criteria.")] = "rde",
+    json_out: Annotated[Optional[Path], typer.Option("--json", help="Write the results as JSON.")] = None,
+) -> None:
+    """Check a trip against the RDE criteria; exit 0 pass, 1 fail, 2 bad input."""
+    import numpy as np
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    from engine_sim.cycles import CycleError, load_csv_profile
+    from engine_sim.cycles.rde_check import check_trip
+
+    if kind not in ("rde", "lab"):
+        _fail(f"--kind: expected rde or lab, got {kind!r}")
+    try:
+        cycle = load_csv_profile(trip)
+    except CycleError as exc:
+        _fail(str(exc))
+    t = np.arange(0.0, np.floor(cycle.duration_s) + 1.0)
+    result = check_trip(np.asarray(cycle.speed_at(t)) * 3.6, kind)
+    table = Table(title=escape(f"{kind.upper()} trip check: {trip}"))
+    for col in ("criterion", "value", "limits", "result"):
+        table.add_column(col, justify="left" if col == "criterion" else "right")
+    for c in result.criteria:
+        lim = " .. ".join(["" if c.low is None else f"{c.low:.4g}", "" if c.high is None else f"{c.high:.4g}"])
+        table.add_row(escape(c.name), f"{c.value:.4g} {c.unit}", escape(lim),
+                      "[green]pass[/green]" if c.passed else "[red]FAIL[/red]")
+    console = Console()
+    console.print(table)
+    console.print("passed" if result.passed else f"failed: {len(result.failed())} criteria", highlight=False)
+    if json_out is not None:
+        try:
+            json_out.write_text(result.to_json() + "\n", encoding="utf-8")
+        except OSError as exc:
+            _fail(f"{json_out}: cannot write ({exc.strerror or exc})")
+    raise typer.Exit(0 if result.passed else 1)

@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import typer
 
+from . import catalyst as catalyst_cmd
 from . import config as config_cmd
+from .compare import compare_command
 from . import cycles as cycles_cmd
+from . import engine as engine_cmd
+from . import sweep as sweep_cmd
 from .plugins import plugins_command
 from .run import run_command
+from .validate import validate_command
 
 app = typer.Typer(
     name="vcal",
@@ -18,8 +23,13 @@ app = typer.Typer(
 )
 app.command("run")(run_command)
 app.command("plugins")(plugins_command)
+app.command("validate")(validate_command)
+app.command("compare")(compare_command)
+app.add_typer(catalyst_cmd.app, name="catalyst")
 app.add_typer(config_cmd.app, name="config")
 app.add_typer(cycles_cmd.app, name="cycles")
+app.add_typer(engine_cmd.app, name="engine")
+app.add_typer(sweep_cmd.app, name="sweep")
 
 if __name__ == "__main__":  # pragma: no cover
     app()

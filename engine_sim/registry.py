@@ -28,6 +28,7 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "engine_sim.driver.pi",
     "engine_sim.emissions.none",
     "engine_sim.aftertreatment.none",
+    "engine_sim.aftertreatment.twc",
 )
 
 

@@ -67,6 +67,15 @@ SIGNALS: tuple[Signal, ...] = (
     _s("sensor", "lambda_sensed", "1", "air-fuel equivalence ratio at the lambda sensor", 1.0),
     _s("sensor", "T_exhaust_K", "K", "exhaust gas temperature before the catalyst", 600.0),
     _s("sensor", "clutch_slip_rpm", "1/min", "speed difference across the clutch"),
+    # engine-out exhaust composition (emission models) and the catalyst's outputs
+    _s("sensor", "x_CO_engine_out", "1", "engine-out CO mole fraction, wet [mol/mol]"),
+    _s("sensor", "x_HC_engine_out", "1", "engine-out hydrocarbons as C1 mole fraction, wet (FID basis) [mol/mol]"),
+    _s("sensor", "x_NO_engine_out", "1", "engine-out NOx as NO mole fraction, wet [mol/mol]"),
+    _s("sensor", "m_dot_CO_tailpipe_kg_s", "kg/s", "tailpipe CO mass flow"),
+    _s("sensor", "m_dot_HC_tailpipe_kg_s", "kg/s", "tailpipe HC mass flow (as CH1.85)"),
+    _s("sensor", "m_dot_NOx_tailpipe_kg_s", "kg/s", "tailpipe NOx mass flow (as NO2)"),
+    _s("sensor", "T_catalyst_K", "K", "catalyst wall temperature, mean of the first brick", 298.15),
+    _s("sensor", "oxygen_storage_level", "1", "catalyst oxygen storage level, stored over capacity"),
     # actuators (ECU -> engine)
     _s("actuator", "torque_request_Nm", "N*m", "engine brake torque requested by the ECU"),
     _s("actuator", "fuel_cut", "1", "1 = injection cut off (overrun or limiter), 0 = fired"),

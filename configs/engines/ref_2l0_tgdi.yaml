@@ -116,4 +116,4 @@ idle_speed_rpm: 700
 stall_speed_rpm: 400
 max_speed_rpm: 6500
 numerics:
-  step_deg: 0.5
+  step_deg: 1.0                   # IMEP changes < 0.2 % when halved (tests)

@@ -3,6 +3,8 @@
 - :func:`nedc` — UN R83 Annex 4a, 4 × ECE-15 + EUDC, 1180 s, with prescribed gears.
 - :func:`wltc` — UN GTR 15 Annex 1, classes 1, 2, 3a, 3b.
 - :func:`load_csv_profile` — any target-speed profile from a CSV file.
+- :func:`wltc_gear_schedule` — WLTC class, downscaling, capping (GTR 15 Annex 1) and gears
+  (Annex 2) for a vehicle; :func:`random_trip`, :func:`check_trip` — RDE-like trips.
 - :func:`get_cycle` — one of :func:`list_cycles` by name, or a ``.csv`` path.
 
 Regulation tables come from the ``wltp`` package (JRC) and are checked against the
@@ -19,11 +21,23 @@ from .csv_profile import load_csv_profile
 from .cycle import CycleError, CycleStats, DrivingCycle
 from .plot import plot_cycle
 from .regulation import nedc, wltc
+from .gtr15_gears import Gtr15Inputs, Gtr15Schedule, gtr15_gears
+from .random_trip import random_trip
+from .rde_check import check_trip
+from .vehicle_data import Gtr15VehicleData, load_gtr15_vehicle, wltc_gear_schedule
 
 __all__ = [
     "CycleError",
     "CycleStats",
     "DrivingCycle",
+    "Gtr15Inputs",
+    "Gtr15Schedule",
+    "Gtr15VehicleData",
+    "check_trip",
+    "gtr15_gears",
+    "load_gtr15_vehicle",
+    "random_trip",
+    "wltc_gear_schedule",
     "get_cycle",
     "list_cycles",
     "load_csv_profile",

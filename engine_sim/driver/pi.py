@@ -15,13 +15,17 @@ clutch pedal by engine speed (a characteristic clutch-pedal-vs-engine-speed curv
 clutch bites harder as the engine speeds up); above the lock-up speed the pedal is
 released over a ramp. Shifts follow a fixed sequence (clutch down, neutral, gear in,
 clutch up) with the accelerator lifted. Gears come from the cycle's prescription (NEDC)
-or from a shift rule on engine speed with hysteresis and a minimum time in gear.
+or from a shift rule on engine speed with hysteresis and a minimum time in gear, or
+(``gears: gtr15``) from the UN GTR 15 Annex 2 schedule computed at build time for the
+cycle's 1 Hz trace and the vehicle data file ``gtr15_vehicle``, then followed like a
+prescribed gear array.
 """
 
 from __future__ import annotations
 
 import bisect
 import math
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -62,8 +66,9 @@ class PiDriverParams(_Strict):
     standstill_brake_pedal: float = Field(ge=0, le=1)
     launch_lead_s: float = Field(ge=0, description="look-ahead to start driving away")
     gear_lead_s: float = Field(ge=0, description="look-ahead on prescribed gear changes")
-    gears: Literal["cycle", "shift_rule"] = "cycle"
+    gears: Literal["cycle", "shift_rule", "gtr15"] = "cycle"
     shift_rule: ShiftRuleParams | None = None
+    gtr15_vehicle: Path | None = Field(default=None, description="GTR 15 vehicle data (YAML) for gears: gtr15, relative to the working directory")
     shift: ShiftParams
     clutch_vs_engine_speed: CurveSpec = Field(description="x: engine speed [1/min], values: clutch pedal 0..1")
     clutch_lockup_rpm: float = Field(gt=0, description="in gear, synchronous speed above which the clutch is released")
@@ -75,6 +80,8 @@ class PiDriverParams(_Strict):
     def _rule(self) -> "PiDriverParams":
         if self.gears == "shift_rule" and self.shift_rule is None:
             raise ValueError("shift_rule: required when gears is 'shift_rule'")
+        if self.gears == "gtr15" and self.gtr15_vehicle is None:
+            raise ValueError("gtr15_vehicle: required when gears is 'gtr15' (a GTR 15 vehicle-data YAML file)")
         return self
 
 
@@ -84,7 +91,8 @@ class PiDriver:
     reads = ("driver.v_target_mps", "sensor.v_vehicle_mps", "sensor.n_engine_rpm")
     writes = ("driver.pedal_accel", "driver.pedal_brake", "driver.pedal_clutch", "driver.gear")
 
-    def __init__(self, params: PiDriverParams, cycle, vehicle, engine, use_cycle_gears: bool):
+    def __init__(self, params: PiDriverParams, cycle, vehicle, engine, use_cycle_gears: bool,
+                 gear_schedule: tuple[list[float], list[int]] | None = None):
         self.params = params
         self.cycle = cycle
         self.vehicle = vehicle
@@ -95,6 +103,8 @@ class PiDriver:
         self._cv = np.ascontiguousarray(cycle.v_mps, dtype=np.float64)
         self._ct_list = cycle.t_s.tolist()
         self._cg = cycle.gear.tolist() if cycle.gear is not None else None
+        if gear_schedule is not None:  # computed schedule (gears: gtr15), held per second
+            self._ct_list, self._cg = list(gear_schedule[0]), list(gear_schedule[1])
         self.n_gears = vehicle.n_gears
         self._cl_x = np.asarray(params.clutch_vs_engine_speed.x, float)
         self._cl_y = np.asarray(params.clutch_vs_engine_speed.values, float)
@@ -268,9 +278,28 @@ class PiDriver:
 @register("driver", "pi", PiDriverParams,
           "PI speed tracking with preview feed-forward, clutch by engine speed, prescribed or rule-based gears")
 def build_pi_driver(params: PiDriverParams, ctx) -> PiDriver:
+    if params.gears == "gtr15":
+        return PiDriver(params, ctx.cycle, ctx.vehicle, ctx.engine, True,
+                        gear_schedule=_gtr15_schedule(params.gtr15_vehicle, ctx.cycle))
     use_cycle = params.gears == "cycle"
     if use_cycle and ctx.cycle.gear is None:
         raise ValueError(
             f"driver.gears: cycle '{ctx.cycle.name}' prescribes no gears; set gears: shift_rule"
         )
     return PiDriver(params, ctx.cycle, ctx.vehicle, ctx.engine, use_cycle)
+
+
+def _gtr15_schedule(path: Path, cycle) -> tuple[list[float], list[int]]:
+    """UN GTR 15 Annex 2 gears for the cycle's trace sampled at 1 Hz (t = 0, 1, … s)."""
+    from engine_sim.config import ConfigError
+    from engine_sim.cycles.gtr15_gears import gtr15_gears
+    from engine_sim.cycles.vehicle_data import load_gtr15_vehicle
+
+    try:
+        data = load_gtr15_vehicle(path)
+    except ConfigError as exc:
+        raise ValueError(f"gtr15_vehicle: {exc}") from None
+    t = np.arange(0.0, math.floor(cycle.duration_s) + 1.0)
+    v_kmh = np.round(np.asarray(cycle.speed_at(t)) * 3.6, 1)
+    sched = gtr15_gears(v_kmh, data.inputs())
+    return t.tolist(), sched.gear.tolist()

@@ -1,0 +1,28 @@
+"""Crank-angle resolved engine: gas exchange with variable valve train, turbocharger,
+entrainment combustion, Woschni heat transfer, Chen–Flynn friction (thermo from Cantera).
+
+Stand-alone use through the virtual test bench (:mod:`.bench`) and ``vcal engine``.
+"""
+
+from .bench import PointResult, run_point, solve_torque
+from .engine import Actuators, CrankAngleEngine
+from .params import CrankAngleEngineParams
+
+__all__ = ["Actuators", "CrankAngleEngine", "CrankAngleEngineParams", "PointResult", "run_point", "solve_torque"]
+
+
+def load_engine_params(path) -> CrankAngleEngineParams:
+    """Load and validate an engine file (ConfigError with file and line on bad input)."""
+    import pydantic
+
+    from engine_sim.config import ConfigError, format_validation_error, load_config_tree
+
+    tree, source = load_config_tree(path)
+    if not isinstance(tree, dict) or tree.get("model") != "crank_angle":
+        file, line = source.locate(("model",))
+        raise ConfigError(f"expected an engine file with 'model: crank_angle' (got {tree.get('model')!r})",
+                          file=file, line=line, path="model")
+    try:
+        return CrankAngleEngineParams.model_validate(tree)
+    except pydantic.ValidationError as exc:
+        raise format_validation_error(exc, source, model=CrankAngleEngineParams) from None

@@ -90,7 +90,7 @@ def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_
         trapped = float(np.mean(r[:, 8]))
         a.fuel_kg_per_cycle = trapped / (afr * lambda_target)
         imep = float(np.mean(r[:, 1])) / 1e5
-        ca50 = float(np.nanmean(r[:, 4])) if np.isfinite(r[:, 4]).any() else float("nan")
+        ca50 = _nanmean(r[:, 4])
         if spark == "mbt" and math.isfinite(ca50):
             target = _knock_ca50(engine, n_rpm, imep)
             a.spark_deg_btdc = float(np.clip(a.spark_deg_btdc + 0.8 * (ca50 - target), -10.0, 55.0))
@@ -105,6 +105,12 @@ def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_
                 break
         prev = now
     return _figures(engine, n_rpm, r, a, lambda_target, T_oil_K, c, converged)
+
+
+def _nanmean(x: np.ndarray) -> float:
+    """Mean of the finite values (NaN when none: e.g. a phase no cylinder reached)."""
+    x = x[np.isfinite(x)]
+    return float(x.mean()) if x.size else float("nan")
 
 
 def _figures(engine, n_rpm, r, a, lam, T_oil_K, cycles, converged) -> PointResult:
@@ -127,8 +133,8 @@ def _figures(engine, n_rpm, r, a, lam, T_oil_K, cycles, converged) -> PointResul
     return PointResult(
         speed_rpm=n_rpm, torque_Nm=torque, power_kW=power / 1e3, imep_bar=imep / 1e5, pmep_bar=pmep / 1e5,
         fmep_bar=fmep / 1e5, bmep_bar=bmep / 1e5, bsfc_g_per_kWh=bsfc, lambda_=lam,
-        spark_deg_btdc=a.spark_deg_btdc, ca10_deg=float(np.nanmean(r[:, 3])), ca50_deg=float(np.nanmean(r[:, 4])),
-        ca90_deg=float(np.nanmean(r[:, 5])), p_max_bar=pmax / 1e5, residual_gas_fraction=float(np.mean(r[:, 10])),
+        spark_deg_btdc=a.spark_deg_btdc, ca10_deg=_nanmean(r[:, 3]), ca50_deg=_nanmean(r[:, 4]),
+        ca90_deg=_nanmean(r[:, 5]), p_max_bar=pmax / 1e5, residual_gas_fraction=float(np.mean(r[:, 10])),
         trapped_air_mg=float(np.mean(r[:, 8])) * 1e6, fuel_mg=fuel * 1e6, T_exhaust_K=float(np.mean(r[:, 11])),
         p_boost_bar=engine.boost_pressure_Pa / 1e5, p_manifold_bar=engine.manifold_pressure_Pa / 1e5,
         p_exhaust_bar=engine.exhaust_pressure_Pa / 1e5, turbo_speed_rpm=engine.turbo_speed_rpm,

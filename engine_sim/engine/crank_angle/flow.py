@@ -19,7 +19,7 @@ def orifice_mass_flow_kg_s(cd_area_m2, p_up_Pa, T_up_K, p_down_Pa, R_J_kgK, gamm
     reverse flow.
 
     >>> round(orifice_mass_flow_kg_s(1e-4, 2e5, 300.0, 0.5e5, 287.0, 1.4), 6)   # choked
-    0.046681
+    0.046671
     """
     if p_up_Pa <= p_down_Pa or cd_area_m2 <= 0.0:
         return 0.0

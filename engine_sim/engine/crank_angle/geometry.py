@@ -70,9 +70,9 @@ def flame_area_m2(r_m, h_m, R_m):
 def flame_wall_areas_m2(r_m, h_m, R_m):
     """Wall areas wetted by the burned gas behind the flame: (head, liner, piston) [m^2]."""
     head = math.pi * min(r_m * r_m, R_m * R_m)
-    z_hi = min(r_m, h_m)
+    # the liner (radius R) lies inside the sphere where R^2 + z^2 < r^2
     z_lo = math.sqrt(max(r_m * r_m - R_m * R_m, 0.0))
-    liner = 2.0 * math.pi * R_m * max(z_hi - z_lo, 0.0)
+    liner = 2.0 * math.pi * R_m * min(z_lo, h_m)
     piston = 0.0
     if r_m > h_m:
         piston = math.pi * min(r_m * r_m - h_m * h_m, R_m * R_m)

@@ -12,7 +12,7 @@ def woschni_h_W_m2K(bore_m, p_Pa, T_K, w_m_s):
     w [m/s]; returns [W/(m^2 K)].
 
     >>> round(woschni_h_W_m2K(0.082, 50e5, 2000.0, 15.0), 1)
-    1313.7
+    653.0
     """
     return 3.26 * bore_m ** -0.2 * (p_Pa * 1e-3) ** 0.8 * T_K ** -0.55 * max(w_m_s, 0.1) ** 0.8
 

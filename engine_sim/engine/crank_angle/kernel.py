@@ -219,7 +219,10 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 cs[i, C_U_START] = cs[i, C_U]
             # ---------------- valves (lift from the latched actuators)
             dur_i, lmax_i = intake_profile(P, la[i, L_LIFT])
-            imop = P[P_IMOP0] - la[i, L_IVT]
+            # the variable valve train keeps the opening point and shortens the event as the
+            # lift falls (early intake closing); IVT advances the whole event
+            ivo0 = P[P_IMOP0] - 0.5 * P[P_DUR_INT_MAX]
+            imop = ivo0 + 0.5 * dur_i - la[i, L_IVT]
             emop = P[P_EMOP0] + la[i, L_EVT]
             li = _lift(thm, imop, dur_i, lmax_i)
             le = _lift(thm, emop, P[P_DUR_EXH], P[P_LIFT_EXH])
@@ -350,12 +353,14 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 Qu = Q
             dm[3 + i, 3] += Q
             cs[i, C_QW] -= Q
-            # ---------------- work
-            dm[3 + i, 3] -= p_c * dV
-            cs[i, C_W] += p_c * dV
+            # ---------------- work, with the mid-step pressure from an isentropic
+            # predictor p (V0 / V_mid)^gamma (second order in the crank step)
+            p_w = p_c * (V0 / (V0 + 0.5 * dV)) ** g_c
+            dm[3 + i, 3] -= p_w * dV
+            cs[i, C_W] += p_w * dV
             if _in_window(thm, 180.0, 540.0):
-                cs[i, C_WP] += p_c * dV
-            torque += (p_c - p_amb) * piston_velocity_m_per_rad(thm * math.pi / 180.0, P[P_CRANK_R], P[P_ROD]) * a_pist
+                cs[i, C_WP] += p_w * dV
+            torque += (p_w - p_amb) * dV / (dth * math.pi / 180.0)
             # ---------------- events
             ivc = imop + 0.5 * dur_i
             ivo = imop - 0.5 * dur_i

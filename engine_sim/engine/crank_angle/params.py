@@ -47,7 +47,8 @@ class IntakeValveParams(_Strict):
     min_lift_m: float = Field(gt=0, lt=0.005)
     duration_at_max_lift_deg: float = Field(gt=90, lt=360)
     duration_at_min_lift_deg: float = Field(gt=40, lt=360)
-    max_opening_point_deg: float = Field(gt=360, lt=600, description="crank angle of maximum lift, 0 = firing TDC")
+    max_opening_point_deg: float = Field(gt=360, lt=600, description="crank angle of maximum lift at full lift, 0 = firing TDC; "
+                                         "smaller lifts keep the opening point and close earlier")
     cd_forward: CurveSpec = Field(description="x: l/D, values: discharge coefficient into the cylinder")
     cd_reverse: CurveSpec = Field(description="x: l/D, values: discharge coefficient out of the cylinder")
 

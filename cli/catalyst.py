@@ -1,0 +1,104 @@
+"""``vcal catalyst``: the three-way catalyst's light-off bench and kinetic fitting."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import fail
+
+app = typer.Typer(
+    help="Three-way catalyst (thesis 3.7): light-off bench and fitting of kinetic parameters.",
+    no_args_is_help=True,
+)
+
+DEFAULT_FIT_PARAMS = ("kinetics.reactions.co_oxidation.A,kinetics.reactions.c3h6_oxidation.A,"
+                      "kinetics.reactions.no_co_reduction.A")
+
+
+def _load(path: Path):
+    from engine_sim.aftertreatment.twc_params import load_catalyst
+    from engine_sim.config import ConfigError
+
+    try:
+        spec = load_catalyst(path)
+    except ConfigError as exc:
+        fail(str(exc))
+    if spec.bench is None:
+        fail(f"{path}: the catalyst has no 'bench' section (feed, mass flow, temperature ramp)")
+    return spec
+
+
+@app.command("lightoff")
+def lightoff_command(
+    catalyst: Annotated[Path, typer.Argument(help="Catalyst YAML (e.g. configs/aftertreatment/twc_2brick_pdrh.yaml).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="HDF5 result; the PNG is written beside it.")] = Path("lightoff.h5"),
+    variants: Annotated[str, typer.Option("--variants", help="Comma list: fresh, aged, loadings in g/ft3 (100,140,170).")] = "fresh,aged",
+) -> None:
+    """Ramp the inlet temperature (< 0.5 K/s) at a steady feed; conversion and T50 of CO, HC, NOx."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from engine_sim.aftertreatment.lightoff import POLLUTANTS, plot_lightoff, run_variants, write_lightoff_h5
+
+    spec = _load(catalyst)
+    names = [v.strip() for v in variants.split(",") if v.strip()]
+    try:
+        curves = run_variants(spec, names)
+    except ValueError as exc:
+        fail(str(exc))
+    h5 = write_lightoff_h5(output, curves, spec, catalyst.read_text())
+    png = plot_lightoff(output.with_suffix(".png"), curves, spec.name)
+    table = Table(title=f"Light-off of {spec.name}")
+    table.add_column("variant")
+    table.add_column("F_CatGeo [-]", justify="right")
+    table.add_column("a [-]", justify="right")
+    for p in POLLUTANTS:
+        table.add_column(f"T50 {p} [K]", justify="right")
+    table.add_column("element residual [-]", justify="right")
+    for name, c in curves.items():
+        res = max(abs(v) for v in c.element_balance.values())
+        table.add_row(name, f"{c.F_CatGeo:.1f}", f"{c.loading_factor:.2f}",
+                      *[f"{c.t50_K[p]:.1f}" for p in POLLUTANTS], f"{res:.1e}")
+    Console().print(table)
+    typer.echo(f"wrote {h5} and {png}")
+
+
+@app.command("fit")
+def fit_command(
+    catalyst: Annotated[Path, typer.Argument(help="Catalyst YAML with starting values.")],
+    meas: Annotated[Path, typer.Option("--meas", help="CSV: T_inlet_K, conversion_CO, conversion_HC, conversion_NOx (0..1).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Fitted catalyst YAML.")] = Path("fitted.yaml"),
+    params: Annotated[str, typer.Option("--params", help="Comma list of dotted parameter paths to fit.")] = DEFAULT_FIT_PARAMS,
+    surface_ratio_only: Annotated[bool, typer.Option(
+        "--surface-ratio-only", help="Aged -> fresh step (thesis 3.7.3): keep the kinetics, fit only the F_CatGeo ratio "
+        "to fresh measurements.")] = False,
+    condition: Annotated[Optional[str], typer.Option("--condition", help="fresh or aged: condition of the measured part.")] = None,
+) -> None:
+    """Fit named kinetic parameters (bounded least squares) to a measured light-off curve."""
+    from engine_sim.aftertreatment.fit import dump_catalyst_yaml, fit_parameters, fit_surface_ratio, read_measurement_csv
+
+    spec = _load(catalyst)
+    if condition is not None:
+        if condition not in ("fresh", "aged"):
+            fail(f"--condition must be fresh or aged (got '{condition}')")
+        spec = spec.variant(condition)
+    try:
+        m = read_measurement_csv(meas)
+        if surface_ratio_only:
+            res = fit_surface_ratio(spec, m)
+        else:
+            res = fit_parameters(spec, m, [p.strip() for p in params.split(",") if p.strip()])
+    except (ValueError, OSError) as exc:
+        fail(str(exc))
+    for n in res.names:
+        typer.echo(f"{n}: {res.initial[n]:.6g} -> {res.fitted[n]:.6g}")
+    typer.echo(f"rms residual: {res.rms_initial:.4f} -> {res.rms:.4f} [-] ({res.residuals.size} points, "
+               f"{res.n_evaluations} evaluations; {res.message})")
+    header = (f"Fitted by `vcal catalyst fit` from {catalyst.name} to {meas.name}\n"
+              + "\n".join(f"{n}: {res.initial[n]:.6g} -> {res.fitted[n]:.6g}" for n in res.names)
+              + f"\nrms residual of the conversions: {res.rms:.4f}")
+    output.write_text(dump_catalyst_yaml(res.spec, header))
+    typer.echo(f"wrote {output}")

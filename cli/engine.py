@@ -1,0 +1,92 @@
+"""``vcal engine``: the crank-angle engine on the virtual test bench."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import fail
+
+app = typer.Typer(help="Crank-angle engine on the virtual test bench: steady points and speed x load sweeps.",
+                  no_args_is_help=True)
+
+ROWS = (("torque_Nm", "N*m", "{:.1f}"), ("power_kW", "kW", "{:.1f}"), ("imep_bar", "bar", "{:.2f}"),
+        ("pmep_bar", "bar", "{:.3f}"), ("fmep_bar", "bar", "{:.2f}"), ("bsfc_g_per_kWh", "g/kWh", "{:.1f}"),
+        ("spark_deg_btdc", "deg", "{:.1f}"), ("ca50_deg", "deg aTDC", "{:.1f}"),
+        ("ca90_deg", "deg aTDC", "{:.1f}"), ("p_max_bar", "bar", "{:.1f}"),
+        ("residual_gas_fraction", "1", "{:.3f}"), ("T_exhaust_K", "K", "{:.0f}"),
+        ("p_boost_bar", "bar", "{:.3f}"), ("p_manifold_bar", "bar", "{:.3f}"), ("p_exhaust_bar", "bar", "{:.3f}"),
+        ("turbo_speed_rpm", "1/min", "{:.0f}"), ("air_flow_kg_h", "kg/h", "{:.1f}"), ("cycles", "", "{}"))
+
+
+def _load(engine_file: Path):
+    from engine_sim.config import ConfigError
+    from engine_sim.engine.crank_angle import load_engine_params
+
+    try:
+        return load_engine_params(engine_file)
+    except ConfigError as exc:
+        fail(str(exc))
+
+
+@app.command("point")
+def point(
+    engine_file: Annotated[Path, typer.Argument(help="engine file (model: crank_angle)")],
+    speed: Annotated[float, typer.Option("--speed", help="engine speed [1/min]")],
+    torque: Annotated[Optional[float], typer.Option("--torque", help="brake torque target [N m]; solves the load actuator")] = None,
+    control: Annotated[str, typer.Option(help="load control below the NA torque: lift | throttle")] = "lift",
+    throttle: Annotated[float, typer.Option(help="throttle opening 0..1")] = 1.0,
+    lift: Annotated[Optional[float], typer.Option(help="intake lift [mm] (default: maximum)")] = None,
+    ivt: Annotated[float, typer.Option(help="intake cam advance [deg]")] = 0.0,
+    evt: Annotated[float, typer.Option(help="exhaust cam retard [deg]")] = 0.0,
+    wastegate: Annotated[float, typer.Option(help="wastegate 0 closed .. 1 open")] = 1.0,
+    spark: Annotated[str, typer.Option(help="spark advance [deg BTDC] or 'mbt'")] = "mbt",
+    lambda_: Annotated[float, typer.Option("--lambda", help="air-fuel equivalence ratio")] = 1.0,
+    oil_temp: Annotated[float, typer.Option(help="oil temperature [K]")] = 363.15,
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="write the point as JSON")] = None,
+) -> None:
+    """One steady operating point, run until the cycle-to-cycle change settles."""
+    from dataclasses import asdict
+
+    from rich.console import Console
+    from rich.table import Table
+
+    from engine_sim.engine.crank_angle import Actuators, CrankAngleEngine, run_point, solve_torque
+
+    params = _load(engine_file)
+    if control not in ("lift", "throttle"):
+        fail(f"--control: expected 'lift' or 'throttle', got {control!r}")
+    if not 0.0 < lambda_ <= 2.0:
+        fail(f"--lambda: expected 0 < lambda <= 2, got {lambda_:g}")
+    if spark != "mbt":
+        try:
+            spark_v: str | float = float(spark)
+        except ValueError:
+            fail(f"--spark: expected a number of degrees or 'mbt', got {spark!r}")
+    else:
+        spark_v = "mbt"
+    if not params.idle_speed_rpm * 0.5 <= speed <= params.max_speed_rpm:
+        fail(f"--speed: {speed:g} 1/min is outside {params.idle_speed_rpm * 0.5:g}..{params.max_speed_rpm:g}")
+    engine = CrankAngleEngine(params)
+    lift_mm = params.valves.intake.max_lift_m * 1e3 if lift is None else lift
+    act = Actuators(throttle=throttle, lift_mm=lift_mm, ivt_deg=ivt, evt_deg=evt, wastegate=wastegate,
+                    spark_deg_btdc=20.0 if spark_v == "mbt" else float(spark_v))
+    if torque is not None:
+        res = solve_torque(engine, speed, torque, act, lambda_target=lambda_, T_oil_K=oil_temp, control=control)
+    else:
+        res = run_point(engine, speed, act, lambda_target=lambda_, spark=spark_v, T_oil_K=oil_temp)
+    table = Table(title=f"{engine_file.name} at {speed:.0f} 1/min" + ("" if res.converged else " (NOT converged)"))
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    table.add_column("unit")
+    d = asdict(res)
+    for key, unit, fmt in ROWS:
+        table.add_row(key, fmt.format(d[key]), unit)
+    for k, v in d["actuators"].items():
+        table.add_row(f"actuator {k}", f"{v:.4g}", "")
+    Console().print(table)
+    if output is not None:
+        output.write_text(json.dumps(d, indent=1))

@@ -1,0 +1,74 @@
+"""``vcal validate``: hold a run (or one sub-model) against a measurement; report with plots."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import fail
+
+
+def validate_command(
+    result: Annotated[Optional[Path], typer.Argument(help="results file (HDF5) of a coupled run; not used by the stand-alone modes")] = None,
+    meas: Annotated[Path, typer.Option("--meas", help="measurement: .csv, .mf4/.mdf/.dat (ASAM MDF) or .h5")] = ...,
+    channel_map: Annotated[Path, typer.Option("--map", help="channel map (YAML): measured name -> vcal signal, units, time offset")] = ...,
+    thresholds: Annotated[Optional[Path], typer.Option("--thresholds", help="pass/fail thresholds (YAML)")] = None,
+    mode: Annotated[str, typer.Option("--mode", help="coupled | ecu | engine | vehicle (sub-model alone on measured inputs)")] = "coupled",
+    config: Annotated[Optional[Path], typer.Option("--config", help="run file (YAML) whose models the stand-alone modes build")] = None,
+    output: Annotated[Optional[Path], typer.Option("-o", "--output", help="report folder; default reports/validate-<name>-<mode>")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no table")] = False,
+) -> None:
+    """Validate against a measurement (thesis fig 4.2). Exit 0 all thresholds pass, 1 any fails, 2 bad input."""
+    from rich.console import Console
+    from rich.markup import escape
+    from rich.table import Table
+
+    from engine_sim.config import ConfigError
+    from engine_sim.measure import MeasurementError
+    from engine_sim.results.h5 import ResultsError
+    from engine_sim.validation import ThresholdsError, load_thresholds, validate_coupled, validate_standalone, write_report
+    from engine_sim.validation.modes import MODES, ModeError
+
+    if mode not in MODES:
+        fail(f"--mode: unknown mode '{mode}' (modes: {', '.join(MODES)})")
+    if mode == "coupled" and result is None:
+        fail("the coupled mode needs a RESULT.h5 argument (or choose --mode ecu|engine|vehicle with --config RUN.yaml)")
+    if mode != "coupled" and config is None:
+        fail(f"--mode {mode} needs --config RUN.yaml (the run whose {mode} model is validated)")
+    if mode != "coupled" and result is not None:
+        fail(f"--mode {mode} runs the sub-model on the measurement; drop the RESULT argument ({result})")
+    try:
+        th = load_thresholds(thresholds)
+        if mode == "coupled":
+            res = validate_coupled(result, meas, channel_map, th)
+        else:
+            res = validate_standalone(mode, config, meas, channel_map, th)
+    except (MeasurementError, ResultsError, ThresholdsError, ModeError, ConfigError) as exc:
+        fail(str(exc))
+    name = (result or meas).stem
+    out = output if output is not None else Path("reports") / f"validate-{name}-{mode}"
+    if out.exists() and not out.is_dir():
+        fail(f"{out}: exists and is not a folder")
+    band = th.cumulative_limits("default").end_error_pct_max or 2.5
+    try:
+        paths = write_report(res, out, band_pct=band)
+    except OSError as exc:
+        fail(f"{out}: cannot write the report ({exc.strerror or exc})")
+    if not quiet:
+        table = Table(title=escape(f"validate ({mode}): {res.n_checked - res.n_failed}/{res.n_checked} checks pass"))
+        for col in ("group", "item", "metric", "value", "unit", "limit", "result"):
+            table.add_column(col, justify="right" if col == "value" else "left")
+        rows = [c for c in res.checks if c.passed is not None] or res.checks[:20]
+        for c in rows:
+            r = "" if c.passed is None else ("[green]pass[/]" if c.passed else "[bold red]FAIL[/]")
+            table.add_row(escape(c.group), escape(c.item), escape(c.metric), f"{c.value:.4g}", escape(c.unit),
+                          escape(c.limit), r)
+        console = Console()
+        console.print(table)
+        for n in res.notes:
+            console.print(f"note: {n}", highlight=False, markup=False)
+        console.print(f"report: {paths['html']} (metrics: {paths['json']}, {paths['csv']})", highlight=False, markup=False)
+    if not res.passed:
+        raise typer.Exit(1)

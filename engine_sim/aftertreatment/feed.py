@@ -1,0 +1,113 @@
+"""Engine-out exhaust composition from lambda by element balance (a bench feed).
+
+The light-off bench of the thesis (fig 3.32) runs an engine at a steady point; the
+catalyst sees a constant composition. Without a measured composition, the major species
+follow from the air-fuel equivalence ratio and the minor ones given in ppm:
+
+- fuel CH_y with air (O2 + 3.773 N2, argon counted as N2), per mole of fuel carbon:
+  O2 supplied = lambda (1 + y/4);
+- NO, HC (as C1, split into C3H6 and the slow C3H8) and, at lambda >= 1, CO are given
+  (mole fractions, wet); H2 = (H2/CO) CO (about 1/3 by the water-gas shift equilibrium
+  frozen in the exhaust, Heywood, Internal Combustion Engine Fundamentals, sec. 4.9);
+- lean and stoichiometric: CO fixed, O2 from the O balance; rich: O2 stays at its
+  stoichiometric value and CO (with H2) takes up the oxygen deficit;
+- C, H, O, N balances close exactly, so at lambda = 1 the exhaust is redox-neutral:
+  O2 = (CO + H2 + 9 C3H6 + 10 C3H8 - NO) / 2.
+
+This is a feed generator for the bench and the tests, not an engine model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .chemistry import I_C3H6, I_C3H8, I_CO, I_CO2, I_H2, I_H2O, I_N2, I_NO, I_O2, N_SPECIES
+
+N2_PER_O2_AIR = 3.773  # (N2 + Ar)/O2 of dry air by volume, 79.05/20.95
+
+
+def _solve(lam: float, y: float, co_ppm: float, no_ppm: float, hc_ppm_c1: float, slow: float,
+           h2_to_co: float, e_fixed: float | None):
+    o_in = 2.0 * lam * (1.0 + y / 4.0)
+    n_total = (1.0 + N2_PER_O2_AIR) * lam * (1.0 + y / 4.0) + y / 4.0
+    for _ in range(50):
+        f = no_ppm * 1e-6 * n_total
+        g6 = (1.0 - slow) * hc_ppm_c1 * 1e-6 * n_total / 3.0
+        g8 = slow * hc_ppm_c1 * 1e-6 * n_total / 3.0
+        h_hc = 6.0 * g6 + 8.0 * g8
+        G = g6 + g8
+        if e_fixed is None:
+            b = co_ppm * 1e-6 * n_total
+        else:
+            b = (2.0 - 6.0 * G + y / 2.0 - h_hc / 2.0 + 2.0 * e_fixed + f - o_in) / (1.0 + h2_to_co)
+        d = h2_to_co * b
+        a = 1.0 - b - 3.0 * G
+        c = (y - 2.0 * d - h_hc) / 2.0
+        e = (o_in - (2.0 * a + b + c + f)) / 2.0 if e_fixed is None else e_fixed
+        n = N2_PER_O2_AIR * lam * (1.0 + y / 4.0) - f / 2.0
+        n_new = a + b + c + d + e + f + n + G
+        if abs(n_new - n_total) < 1e-13 * n_total:
+            break
+        n_total = n_new
+    x = np.zeros(N_SPECIES)
+    x[[I_CO, I_O2, I_C3H6, I_C3H8, I_NO, I_H2, I_CO2, I_H2O, I_N2]] = (b, e, g6, g8, f, d, a, c, n)
+    return x / x.sum(), e, b
+
+
+def feed_mole_fractions(lam: float, CO_at_stoich_ppm: float, NO_ppm: float, HC_ppm_C1: float,
+                        slow_HC_share: float = 0.0, H2_to_CO: float = 1.0 / 3.0,
+                        fuel_H_to_C: float = 1.85) -> np.ndarray:
+    """Wet mole fractions of the nine species (order of ``chemistry.SPECIES``) [-].
+
+    Parameters
+    ----------
+    lam : air-fuel equivalence ratio lambda [-]
+    CO_at_stoich_ppm : engine-out CO at lambda <= 1 baseline (and lean) [ppm]
+    NO_ppm : engine-out NO [ppm]
+    HC_ppm_C1 : engine-out hydrocarbons as C1 [ppm]
+    slow_HC_share : share of the HC carbon as C3H8 [-]
+    H2_to_CO : H2/CO molar ratio [-]
+    fuel_H_to_C : fuel H/C atom ratio y [-]
+
+    >>> x = feed_mole_fractions(1.0, 6000.0, 1000.0, 1500.0)
+    >>> round(x[1] * 1e6)   # O2 of the redox-neutral exhaust: (6000 + 2000 + 4500 - 1000)/2 [ppm]
+    5750
+    """
+    y = fuel_H_to_C
+    args = (y, CO_at_stoich_ppm, NO_ppm, HC_ppm_C1, slow_HC_share, H2_to_CO)
+    x, e_stoich_per_c, _b = _solve(1.0, *args, None)
+    if lam >= 1.0:
+        x, _e, _b = _solve(lam, *args, None)
+        return x
+    x, _e, _b = _solve(lam, *args, e_stoich_per_c)
+    return x
+
+
+def lambda_of_mole_fractions(x: np.ndarray, fuel_H_to_C: float = 1.85) -> float:
+    """Air-fuel equivalence ratio of an exhaust composition by its O/C/H balance [-]
+    (Brettschneider-type: oxygen present over oxygen needed to burn C and H completely)."""
+    from .chemistry import ELEMENT_MATRIX
+
+    c, h, o, n = x @ ELEMENT_MATRIX
+    # the fuel's C and H need 2C + H/2 O atoms; NO's O is counted as supplied oxygen
+    return float(o / (2.0 * c + h / 2.0))
+
+
+def exhaust_mole_fractions(lam: float, x_CO: float, x_HC_C1: float, x_NO: float, slow_HC_share: float = 0.0,
+                           H2_to_CO: float = 1.0 / 3.0, fuel_H_to_C: float = 1.85) -> np.ndarray:
+    """Wet mole fractions of an engine-out exhaust with given CO, HC (C1) and NO [-].
+
+    O2, H2, CO2, H2O and N2 follow from lambda by the element balance (module docstring);
+    a CO too high for the given lambda (oxygen balance below zero O2) is kept and O2 set
+    to zero.
+
+    Parameters
+    ----------
+    lam : air-fuel equivalence ratio [-]
+    x_CO, x_HC_C1, x_NO : engine-out mole fractions, wet [-]
+    """
+    lam = min(max(float(lam), 0.5), 5.0)
+    x, e, _b = _solve(lam, fuel_H_to_C, x_CO * 1e6, x_NO * 1e6, x_HC_C1 * 1e6, slow_HC_share, H2_to_CO, None)
+    if e < 0.0:
+        x, _e, _b = _solve(lam, fuel_H_to_C, x_CO * 1e6, x_NO * 1e6, x_HC_C1 * 1e6, slow_HC_share, H2_to_CO, 0.0)
+    return x

@@ -1,0 +1,81 @@
+"""Global TWC kinetics: Voltz-type oxidation rates, NO reduction and ceria storage.
+
+Rates per unit *catalytic* surface [mol/(m^2 s)], mole fractions x at the surface
+temperature T; every rate constant is k_j = A_j exp(-Ea_j/(R T)) (thesis eq 3.91), and
+the monolith multiplies all rates by F_CatGeo (aging, eq 3.93) and the loading factor a
+(eq 3.95):
+
+- oxidation (Voltz, Chiang, Beltrami, Weaver, Ind. Eng. Chem. Prod. Res. Dev. 12, 294,
+  1973)::
+
+      r_CO   = k_0 x_CO   x_O2 / G          r_H2   = k_1 x_H2   x_O2 / G
+      r_C3H6 = k_2 x_C3H6 x_O2 / G          r_C3H8 = k_3 x_C3H8 x_O2 / G
+      G = T (1 + K1 x_CO + K2 x_HC)^2 (1 + K3 x_CO^2 x_HC^2) (1 + K4 x_NO^0.7)
+      K1 = 65.5 e^(961/T), K2 = 2080 e^(361/T), K3 = 3.98 e^(11611/T), K4 = 4.79e5 e^(-3733/T)
+
+  with x_HC = x_C3H6 + x_C3H8 (A in mol K/(m^2 s));
+- NO reduction by CO and H2 (global, after Koltsakis, Konstantinidis, Stamatelos,
+  Appl. Catal. B 12, 161, 1997, with the Voltz inhibition and an optional O2
+  inhibition)::
+
+      r_NO,CO = k_4 x_CO x_NO / (G (1 + K_O2_NO x_O2))     r_NO,H2 = k_5 x_H2 x_NO / (...)
+      r_NO,C3H6 = k_10 x_C3H6 x_NO / (...)
+
+- ceria oxygen storage, theta = oxidised fraction of the storage (Koltsakis et al. 1997)::
+
+      r_6 = k_6 x_O2 (1 - theta)     r_7 = k_7 x_CO theta
+      r_8 = k_8 x_H2 theta           r_9 = k_9 x_NO (1 - theta)    (A in mol/(m^2 s))
+
+Pre-exponentials are catalyst-specific (thesis 3.7.2): they are chosen or fitted
+(``fit.py``) and the YAML names their origin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .chemistry import I_C3H6, I_C3H8, I_CO, I_H2, I_NO, I_O2, N_REACTIONS, REACTIONS
+from .transport import R_GAS
+
+
+def kinetic_arrays(kinetics) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(A[10], Ea[10] [J/mol], inhibition [4, 2] = (K0, T_K), K_O2_NO) of a KineticsSpec."""
+    A = np.array([kinetics.reactions[r].A for r in REACTIONS], dtype=float)
+    Ea = np.array([kinetics.reactions[r].Ea_J_mol for r in REACTIONS], dtype=float)
+    K = np.array([[kinetics.inhibition[k].K0, kinetics.inhibition[k].T_K] for k in ("K1", "K2", "K3", "K4")])
+    return A, Ea, K, float(kinetics.K_O2_NO)
+
+
+@njit(cache=True)
+def rates(T, x, theta, A, Ea, K, K_O2_NO, out):
+    """Rates of the eleven reactions at T [K], mole fractions x, storage level theta [-]
+    into ``out`` [mol/(m^2 s) of catalytic surface]."""
+    x_co = max(x[I_CO], 0.0)
+    x_o2 = max(x[I_O2], 0.0)
+    x_h2 = max(x[I_H2], 0.0)
+    x_no = max(x[I_NO], 0.0)
+    x_c3h6 = max(x[I_C3H6], 0.0)
+    x_c3h8 = max(x[I_C3H8], 0.0)
+    x_hc = x_c3h6 + x_c3h8
+    K1 = K[0, 0] * np.exp(K[0, 1] / T)
+    K2 = K[1, 0] * np.exp(K[1, 1] / T)
+    K3 = K[2, 0] * np.exp(K[2, 1] / T)
+    K4 = K[3, 0] * np.exp(K[3, 1] / T)
+    G = T * (1.0 + K1 * x_co + K2 * x_hc) ** 2 * (1.0 + K3 * x_co * x_co * x_hc * x_hc) * (1.0 + K4 * x_no ** 0.7)
+    g_no = G * (1.0 + K_O2_NO * x_o2)
+    k = np.empty(N_REACTIONS)
+    for j in range(N_REACTIONS):
+        k[j] = A[j] * np.exp(-Ea[j] / (R_GAS * T))
+    out[0] = k[0] * x_co * x_o2 / G
+    out[1] = k[1] * x_h2 * x_o2 / G
+    out[2] = k[2] * x_c3h6 * x_o2 / G
+    out[3] = k[3] * x_c3h8 * x_o2 / G
+    out[4] = k[4] * x_co * x_no / g_no
+    out[5] = k[5] * x_h2 * x_no / g_no
+    th = min(max(theta, 0.0), 1.0)
+    out[6] = k[6] * x_o2 * (1.0 - th)
+    out[7] = k[7] * x_co * th
+    out[8] = k[8] * x_h2 * th
+    out[9] = k[9] * x_no * (1.0 - th)
+    out[10] = k[10] * x_c3h6 * x_no / g_no

@@ -1,0 +1,174 @@
+"""Aftertreatment model ``twc``: a three-way catalyst in the driving cycle.
+
+Interface to the engine side (all on the sensor bus, SI units):
+
+reads
+    ``sensor.m_dot_air_kg_s`` + ``sensor.m_dot_fuel_kg_s`` (exhaust mass flow),
+    ``sensor.T_exhaust_K`` (gas temperature before the catalyst),
+    ``sensor.lambda_sensed`` (air-fuel equivalence ratio),
+    ``sensor.x_CO_engine_out``, ``sensor.x_HC_engine_out`` (C1), ``sensor.x_NO_engine_out``
+    (wet mole fractions from the emission models), ``boundary.T_ambient_K``,
+    ``boundary.p_ambient_Pa``.
+    O2, H2, CO2, H2O and N2 follow from lambda and the fuel's H/C by element balance
+    (``feed.exhaust_mole_fractions``; H2 = (H2/CO) CO).
+writes
+    ``sensor.m_dot_CO_tailpipe_kg_s``, ``sensor.m_dot_HC_tailpipe_kg_s`` (CH1.85),
+    ``sensor.m_dot_NOx_tailpipe_kg_s`` (as NO2), ``sensor.T_catalyst_K``,
+    ``sensor.oxygen_storage_level``.
+
+The wiring check before a run names any of these signals that no model of the run
+produces (the ``map`` engine provides no exhaust temperature and no emission model
+provides composition yet). The master loop calls :meth:`ThreeWayCatalyst.step` once
+per ECU tick after the engine has published its sensors; the catalyst integrates with
+its own step (``in_cycle.step_s``) on the tick-averaged inlet.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from engine_sim.registry import register
+
+from .chemistry import I_C3H6, I_C3H8, I_CO, I_NO, MOLAR_MASS_KG_MOL, N_SPECIES
+from .feed import exhaust_mole_fractions
+from .monolith import Monolith
+from .twc_params import CatalystSpec
+
+TwcParams = CatalystSpec
+
+
+class ThreeWayCatalyst:
+    """Engine-out exhaust -> tailpipe, with brick temperatures and oxygen storage state."""
+
+    reads = ("sensor.m_dot_air_kg_s", "sensor.m_dot_fuel_kg_s", "sensor.T_exhaust_K",
+             "sensor.lambda_sensed", "sensor.x_CO_engine_out", "sensor.x_HC_engine_out",
+             "sensor.x_NO_engine_out", "boundary.T_ambient_K", "boundary.p_ambient_Pa")
+    writes = ("sensor.m_dot_CO_tailpipe_kg_s", "sensor.m_dot_HC_tailpipe_kg_s",
+              "sensor.m_dot_NOx_tailpipe_kg_s", "sensor.T_catalyst_K", "sensor.oxygen_storage_level")
+
+    def __init__(self, params: CatalystSpec, T_ambient_K: float = 298.15):
+        self.params = params
+        ic = params.in_cycle
+        T0 = ic.initial_temperature_K if ic.initial_temperature_K is not None else T_ambient_K
+        self.mono = Monolith(params, T_init_K=T0, theta_init=ic.initial_oxygen_storage_level)
+        self.fuel_H_to_C = params.bench.feed.fuel_H_to_C if params.bench is not None else 1.85
+        self.H2_to_CO = params.bench.feed.H2_to_CO if params.bench is not None else 1.0 / 3.0
+        self.slow_HC_share = params.bench.feed.slow_HC_share if params.bench is not None else 0.0
+        self._acc_t = 0.0
+        self._acc_n = np.zeros(N_SPECIES)
+        self._acc_nT = 0.0
+        self._out_n = np.zeros(N_SPECIES)
+        self.t_s = 0.0
+        self.mass_engine_out_kg = np.zeros(3)   # CO, HC, NOx
+        self.mass_tailpipe_kg = np.zeros(3)
+        self._rows: list[tuple] = []
+        self._raw = np.zeros(7)
+
+    # --- the per-tick interface -------------------------------------------------------
+    def inlet_molar_flows(self, m_dot_kg_s: float, lam: float, x_co: float, x_hc: float, x_no: float) -> np.ndarray:
+        """Species molar flows [mol/s] of the engine-out exhaust."""
+        x = exhaust_mole_fractions(lam, x_co, x_hc, x_no, self.slow_HC_share, self.H2_to_CO, self.fuel_H_to_C)
+        return m_dot_kg_s / float(x @ MOLAR_MASS_KG_MOL) * x
+
+    def step(self, dt_s: float, sensor, boundary) -> None:
+        """Advance over one ECU tick with the engine-out state on the sensor bus; write
+        the tailpipe flows and catalyst state to the bus.
+
+        The tick values are mass-flow averaged over ``in_cycle.step_s``; the composition is
+        formed once per catalyst step."""
+        m_dot = max(sensor.m_dot_air_kg_s + sensor.m_dot_fuel_kg_s, 0.0)
+        w = m_dot * dt_s
+        acc = self._raw
+        acc[0] += dt_s
+        acc[1] += w
+        acc[2] += w * sensor.T_exhaust_K
+        acc[3] += w * sensor.lambda_sensed
+        acc[4] += w * sensor.x_CO_engine_out
+        acc[5] += w * sensor.x_HC_engine_out
+        acc[6] += w * sensor.x_NO_engine_out
+        if acc[0] + 1e-12 >= self.params.in_cycle.step_s:
+            h, mass = acc[0], acc[1]
+            if mass > 0.0:
+                n_in = self.inlet_molar_flows(mass / h, acc[3] / mass, acc[4] / mass, acc[5] / mass, acc[6] / mass)
+                T_in = acc[2] / mass
+            else:
+                n_in, T_in = np.zeros(N_SPECIES), sensor.T_exhaust_K
+            acc[:] = 0.0
+            self.advance(h, n_in, T_in, boundary.p_ambient_Pa, boundary.T_ambient_K)
+            m = self.tailpipe_mass_flows_kg_s()
+            sensor.m_dot_CO_tailpipe_kg_s = m[0]
+            sensor.m_dot_HC_tailpipe_kg_s = m[1]
+            sensor.m_dot_NOx_tailpipe_kg_s = m[2]
+            sensor.T_catalyst_K = float(self.mono.brick_temperatures_K()[0])
+            cap = self.mono.grid.cap_O_mol
+            sensor.oxygen_storage_level = float(np.dot(self.mono.theta, cap) / max(cap.sum(), 1e-30))
+
+    def advance(self, dt_s: float, n_in_mol_s: np.ndarray, T_in_K: float, p_Pa: float, T_amb_K: float) -> None:
+        """Accumulate the inlet over dt_s; step the monolith every ``in_cycle.step_s``."""
+        self._acc_t += dt_s
+        self._acc_n += n_in_mol_s * dt_s
+        self._acc_nT += float(n_in_mol_s.sum()) * T_in_K * dt_s
+        self.t_s += dt_s
+        ic = self.params.in_cycle
+        if self._acc_t + 1e-12 >= ic.step_s:
+            h = self._acc_t
+            n_mean = self._acc_n / h
+            n_tot = float(n_mean.sum())
+            T_mean = self._acc_nT / (n_tot * h) if n_tot > 0 else T_in_K
+            self._out_n = self.mono.step(h, n_mean, T_mean, p_Pa, T_amb_K).copy()
+            self.mass_engine_out_kg += self._pollutant_mass_flows(n_mean) * h
+            self.mass_tailpipe_kg += self._pollutant_mass_flows(self._out_n) * h
+            self._acc_t = 0.0
+            self._acc_n[:] = 0.0
+            self._acc_nT = 0.0
+            self._rows.append((self.t_s, *self.mono.brick_temperatures_K(), *self.mono.brick_storage_levels(),
+                               *self._pollutant_mass_flows(n_mean), *self._pollutant_mass_flows(self._out_n),
+                               *self.mass_tailpipe_kg))
+
+    def _pollutant_mass_flows(self, n: np.ndarray) -> np.ndarray:
+        ic = self.params.in_cycle
+        return np.array([n[I_CO] * MOLAR_MASS_KG_MOL[I_CO],
+                         3.0 * (n[I_C3H6] + n[I_C3H8]) * ic.HC_molar_mass_kg_mol,
+                         n[I_NO] * ic.NOx_molar_mass_kg_mol])
+
+    def tailpipe_mass_flows_kg_s(self) -> np.ndarray:
+        """Tailpipe CO, HC (CH1.85), NOx (NO2) mass flows of the last catalyst step [kg/s]."""
+        return self._pollutant_mass_flows(self._out_n)
+
+    # --- results ----------------------------------------------------------------------
+    def channels(self) -> dict[str, tuple[np.ndarray, str, str]]:
+        """Catalyst time series on its own step grid: name -> (values, unit, description)."""
+        rows = np.array(self._rows) if self._rows else np.zeros((0, 1 + 2 * len(self.params.bricks) + 9))
+        nb = len(self.params.bricks)
+        out = {"catalyst_time_s": (rows[:, 0], "s", "time of the catalyst steps")}
+        for b, brick in enumerate(self.params.bricks):
+            out[f"T_catalyst_{brick.name}_K"] = (rows[:, 1 + b], "K", f"mean wall temperature of {brick.name}")
+            out[f"oxygen_storage_{brick.name}"] = (rows[:, 1 + nb + b], "1", f"oxygen storage level of {brick.name}")
+        k = 1 + 2 * nb
+        for i, p in enumerate(("CO", "HC", "NOx")):
+            out[f"m_dot_{p}_engine_out_kg_s"] = (rows[:, k + i], "kg/s", f"engine-out {p} mass flow")
+            out[f"m_dot_{p}_tailpipe_kg_s"] = (rows[:, k + 3 + i], "kg/s", f"tailpipe {p} mass flow")
+            out[f"mass_{p}_tailpipe_kg"] = (rows[:, k + 6 + i], "kg", f"cumulative tailpipe {p} mass")
+        return out
+
+    def summary(self, distance_m: float | None = None) -> dict[str, tuple[float, str, str]]:
+        """Cumulative tailpipe masses, conversion over the run, g/km, element balance."""
+        out: dict[str, tuple[float, str, str]] = {}
+        for i, p in enumerate(("CO", "HC", "NOx")):
+            eo, tp = self.mass_engine_out_kg[i], self.mass_tailpipe_kg[i]
+            out[f"tailpipe_{p}_g"] = (tp * 1e3, "g", f"tailpipe {p} mass over the run")
+            out[f"engine_out_{p}_g"] = (eo * 1e3, "g", f"engine-out {p} mass over the run")
+            out[f"catalyst_conversion_{p}"] = (1.0 - tp / eo if eo > 0 else float("nan"), "1",
+                                               f"{p} converted over the run, 1 - tailpipe/engine-out")
+            if distance_m:
+                out[f"tailpipe_{p}_g_per_km"] = (tp * 1e6 / distance_m, "g/km", f"tailpipe {p} per distance")
+        bal = self.mono.element_balance()
+        out["catalyst_element_balance_max"] = (max(abs(v) for v in bal.values()), "1",
+                                               "largest relative C/H/O/N residual over the catalyst incl. storage")
+        return out
+
+
+@register("aftertreatment", "twc", TwcParams,
+          "three-way catalyst: 1D plug-flow monolith, washcoat diffusion, Voltz/Koltsakis global kinetics, ceria storage")
+def build_twc(params: CatalystSpec, ctx) -> ThreeWayCatalyst:
+    return ThreeWayCatalyst(params, T_ambient_K=ctx.config.run.boundary.ambient_temperature_K)

@@ -1,0 +1,96 @@
+"""The channel map: which measured channel is which vcal signal, in which unit.
+
+Example (``configs/validation/channel_map_bench.yaml``)::
+
+    time:
+      channel: Zeit          # the time channel (default: the file's master / time column)
+      unit: s
+      offset_s: -2.0         # added to the measured time to line it up with the run
+    channels:
+      VFZG: {signal: v_vehicle_mps, unit: km/h}
+      NMOT: n_engine_rpm     # short form: unit from the file
+      GANG: {signal: gear, interpolation: hold}
+
+A channel's ``unit`` declares the unit when the file has none; when the file has one
+too, both must agree. Values are converted to the vcal signal's SI unit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import pydantic
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from .measurement import MeasurementError
+
+#: signals that are steps, not samples of a continuous quantity: resampled by holding
+DISCRETE_SIGNALS = frozenset({"gear", "fuel_cut", "clutch_locked", "tire_grip"})
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class TimeSpec(_Strict):
+    channel: str | None = Field(None, description="time channel (CSV column, HDF5 dataset); default: detect")
+    unit: str | None = Field(None, description="unit of the time channel; default: from the file, else s")
+    offset_s: float = Field(0.0, description="added to the measured time [s]")
+
+
+class ChannelSpec(_Strict):
+    signal: str = Field(min_length=1, description="vcal signal name")
+    unit: str | None = Field(None, description="unit of the measured values (when the file has none)")
+    interpolation: Literal["linear", "hold"] | None = Field(None, description="default: hold for gear/flags")
+
+
+class ChannelMap(_Strict):
+    """A validated channel map."""
+
+    description: str = ""
+    time: TimeSpec = TimeSpec()
+    grid_s: float = Field(0.01, gt=0.0, le=1.0, description="resampling grid of the stand-alone modes [s]")
+    channels: dict[str, ChannelSpec] = Field(min_length=1)
+
+    @field_validator("channels", mode="before")
+    @classmethod
+    def _short_form(cls, v):
+        if isinstance(v, dict):
+            return {k: ({"signal": s} if isinstance(s, str) else s) for k, s in v.items()}
+        return v
+
+    def interpolation(self, measured: str) -> str:
+        spec = self.channels[measured]
+        if spec.interpolation is not None:
+            return spec.interpolation
+        return "hold" if spec.signal in DISCRETE_SIGNALS else "linear"
+
+
+def load_channel_map(path: str | Path) -> ChannelMap:
+    """Read and validate a channel-map YAML (MeasurementError: one line with the location)."""
+    path = Path(path)
+    try:
+        tree = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise MeasurementError(f"{path}: cannot read the channel map ({exc.strerror or exc})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark is not None else ""
+        raise MeasurementError(f"{path}{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    if not isinstance(tree, dict):
+        raise MeasurementError(f"{path}: a channel map is a mapping with 'channels:' (got {type(tree).__name__})")
+    try:
+        cmap = ChannelMap.model_validate(tree)
+    except pydantic.ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"])
+        raise MeasurementError(f"{path}: {loc}: {err['msg']}") from None
+    seen: dict[str, str] = {}
+    for measured, spec in cmap.channels.items():
+        if spec.signal in seen:
+            raise MeasurementError(f"{path}: channels.{measured}: signal '{spec.signal}' is already mapped from"
+                                   f" '{seen[spec.signal]}'")
+        seen[spec.signal] = measured
+    return cmap

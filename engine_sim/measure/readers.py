@@ -1,0 +1,214 @@
+"""Readers of measurement files: CSV, ASAM MDF 3/4 (asammdf) and HDF5; an MDF4 writer.
+
+All readers return a :class:`Measurement` whose channels carry their own time base in
+seconds (converted from the time channel's unit) and the unit text of the file. Time
+channels are found by name (``time``, ``time_s``, ``t``, ``zeit``, ``timestamp``) unless
+the channel map names one.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .measurement import Channel, Measurement, MeasurementError, check_time, closest_hint
+from .units import convert
+
+TIME_NAMES = ("time", "time_s", "t", "zeit", "timestamp", "t_s")
+_BRACKET = re.compile(r"^\s*(.*?)\s*[\[(]\s*([^\])]*)\s*[\])]\s*$")
+
+MDF_SUFFIXES = (".mf4", ".mdf", ".dat", ".mf3")
+HDF5_SUFFIXES = (".h5", ".hdf5", ".hdf")
+
+
+def read_measurement(path: str | Path, time_channel: str | None = None, time_unit: str | None = None) -> Measurement:
+    """Read a measurement file; the format follows from the suffix (MeasurementError on bad input)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MeasurementError(f"{path}: no such measurement file")
+    if path.stat().st_size == 0:
+        raise MeasurementError(f"{path}: the file is empty")
+    suffix = path.suffix.lower()
+    if suffix in (".csv", ".txt", ".tsv"):
+        m = _read_csv(path, time_channel, time_unit)
+    elif suffix in MDF_SUFFIXES:
+        m = _read_mdf(path, time_channel)
+    elif suffix in HDF5_SUFFIXES:
+        m = _read_hdf5(path, time_channel, time_unit)
+    else:
+        raise MeasurementError(f"{path}: unknown measurement format '{suffix}' (use .csv, .mf4/.mdf/.dat or .h5)")
+    if not m.channels:
+        raise MeasurementError(f"{path}: the file has no data channels")
+    return m
+
+
+def _time_index(names: list[str], time_channel: str | None, path: Path) -> int:
+    if time_channel is not None:
+        if time_channel not in names:
+            raise MeasurementError(f"{path}: no time channel '{time_channel}'{closest_hint(time_channel, names)}")
+        return names.index(time_channel)
+    low = [n.strip().lower() for n in names]
+    for cand in TIME_NAMES:
+        if cand in low:
+            return low.index(cand)
+    raise MeasurementError(f"{path}: no time channel found (looked for {', '.join(TIME_NAMES)});"
+                           " name it in the channel map under time.channel")
+
+
+def _time_seconds(path: Path, name: str, t: np.ndarray, unit: str) -> np.ndarray:
+    try:
+        t = convert(t, unit or "s", "s")
+    except ValueError as exc:
+        raise MeasurementError(f"{path}: time channel '{name}': {exc}") from None
+    check_time(path, name, t)
+    return t
+
+
+# --- CSV ---------------------------------------------------------------------------------
+def _read_csv(path: Path, time_channel: str | None, time_unit: str | None) -> Measurement:
+    text = path.read_text(encoding="utf-8-sig", errors="replace")
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise MeasurementError(f"{path}: the file has no rows (only comments or blank lines)")
+    try:
+        dialect = csv.Sniffer().sniff(lines[0], delimiters=",;\t")
+        delim = dialect.delimiter
+    except csv.Error:
+        delim = ","
+    rows = list(csv.reader(lines, delimiter=delim))
+    header = [h.strip() for h in rows[0]]
+    names, units = [], []
+    for h in header:
+        m = _BRACKET.match(h)
+        if m:
+            names.append(m.group(1))
+            units.append(m.group(2).strip())
+        else:
+            names.append(h)
+            units.append("")
+    body = rows[1:]
+    if body and not any(units) and not _numeric_row(body[0]):
+        units = [u.strip() for u in body[0]] + [""] * (len(names) - len(body[0]))
+        body = body[1:]
+    if not body:
+        raise MeasurementError(f"{path}: the file has a header but no data rows")
+    data = np.full((len(body), len(names)), np.nan)
+    for i, row in enumerate(body):
+        if len(row) != len(names):
+            raise MeasurementError(f"{path}: row {i + 1} of the data has {len(row)} fields, the header {len(names)}")
+        for j, cell in enumerate(row):
+            cell = cell.strip()
+            if cell == "":
+                continue
+            try:
+                data[i, j] = float(cell)
+            except ValueError:
+                raise MeasurementError(f"{path}: row {i + 1}, column '{names[j]}': not a number ('{cell}')") from None
+    k = _time_index(names, time_channel, path)
+    t = _time_seconds(path, names[k], data[:, k], time_unit or units[k] or "s")
+    m = Measurement(path, "csv")
+    for j, name in enumerate(names):
+        if j != k:
+            m.channels[name] = Channel(name, t, data[:, j], units[j])
+    return m
+
+
+def _numeric_row(row: list[str]) -> bool:
+    try:
+        [float(c) for c in row if c.strip()]
+    except ValueError:
+        return False
+    return True
+
+
+# --- ASAM MDF ----------------------------------------------------------------------------
+def _read_mdf(path: Path, time_channel: str | None) -> Measurement:
+    try:
+        from asammdf import MDF
+    except ImportError:  # pragma: no cover - a declared dependency
+        raise MeasurementError(f"{path}: reading MDF needs the asammdf package") from None
+    try:
+        with warnings.catch_warnings():
+            # asammdf warns about optional features of files it can read; the data are kept
+            warnings.simplefilter("ignore")
+            mdf = MDF(path)
+    except Exception as exc:  # asammdf raises many types for broken files
+        raise MeasurementError(f"{path}: not a readable MDF file ({type(exc).__name__}: {exc})") from None
+    m = Measurement(path, "mdf")
+    with mdf:
+        masters = {(g, i) for g, i in mdf.masters_db.items()}
+        for name, occurrences in mdf.channels_db.items():
+            g, i = occurrences[0]
+            if (g, i) in masters or mdf.masters_db.get(g) == i:
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sig = mdf.get(name, group=g, index=i)
+            values = np.asarray(sig.samples)
+            if values.ndim != 1 or not np.issubdtype(values.dtype, np.number):
+                continue  # byte arrays, structures: not signals
+            t = np.asarray(sig.timestamps, dtype=np.float64)
+            check_time(path, name, t)
+            m.channels[name] = Channel(name, t, values.astype(np.float64), str(sig.unit or ""))
+    return m
+
+
+def write_mdf4(path: str | Path, channels: dict[str, tuple[np.ndarray, np.ndarray, str]], comment: str = "") -> Path:
+    """Write ``{name: (t_s, values, unit)}`` as an MDF 4.10 file (one group per time base)."""
+    from asammdf import MDF, Signal
+
+    path = Path(path)
+    groups: dict[bytes, list] = {}
+    times: dict[bytes, np.ndarray] = {}
+    for name, (t, values, unit) in channels.items():
+        t = np.asarray(t, dtype=np.float64)
+        key = t.tobytes()
+        times[key] = t
+        groups.setdefault(key, []).append(Signal(np.asarray(values, dtype=np.float64), t, name=name, unit=unit))
+    mdf = MDF(version="4.10")
+    try:
+        for key, sigs in groups.items():
+            mdf.append(sigs, comment=comment)
+        mdf.save(path, overwrite=True)
+    finally:
+        mdf.close()
+    return path
+
+
+# --- HDF5 --------------------------------------------------------------------------------
+def _read_hdf5(path: Path, time_channel: str | None, time_unit: str | None) -> Measurement:
+    import h5py
+
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise MeasurementError(f"{path}: cannot open as HDF5 ({exc})") from None
+    with f:
+        root = f["timeseries"] if f.attrs.get("format") == "vcal results" and "timeseries" in f else f
+        found: dict[str, tuple[np.ndarray, str]] = {}
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and obj.ndim == 1 and np.issubdtype(obj.dtype, np.number):
+                unit = obj.attrs.get("units", obj.attrs.get("unit", ""))
+                found[name] = (obj[()].astype(np.float64), unit.decode() if isinstance(unit, bytes) else str(unit))
+
+        root.visititems(visit)
+    if not found:
+        raise MeasurementError(f"{path}: no 1-D numeric datasets")
+    names = list(found)
+    k = _time_index(names, time_channel, path)
+    tname = names[k]
+    t_raw, t_unit = found[tname]
+    t = _time_seconds(path, tname, t_raw, time_unit or t_unit or "s")
+    m = Measurement(path, "hdf5")
+    for name, (values, unit) in found.items():
+        if name == tname:
+            continue
+        if values.size != t.size:
+            continue  # a dataset on another axis (not a time series of this time base)
+        m.channels[name] = Channel(name, t, values, unit)
+    return m

@@ -1,0 +1,130 @@
+"""Pass/fail thresholds of a validation (YAML), and their evaluation against the metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pydantic
+import yaml
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class SignalLimits(_Strict):
+    """Limits on one signal's statistics (sim − meas); None = not checked."""
+
+    rmse_max: float | None = Field(None, ge=0, description="in the signal's SI unit")
+    nrmse_pct_max: float | None = Field(None, ge=0, description="RMSE / eq 4.1–4.4 reference [%]")
+    mae_max: float | None = Field(None, ge=0)
+    max_abs_deviation_max: float | None = Field(None, ge=0)
+    mean_deviation_abs_max: float | None = Field(None, ge=0)
+    correlation_min: float | None = Field(None, ge=-1, le=1)
+    lag_abs_s_max: float | None = Field(None, ge=0)
+
+
+class CumulativeLimits(_Strict):
+    end_error_pct_max: float | None = Field(None, ge=0, description="|end-value error| [%]")
+    running_deviation_pct_max: float | None = Field(None, ge=0, description="max |running relative deviation| [%]")
+
+
+class TraceLimits(_Strict):
+    tolerance_kmh: float = Field(2.0, gt=0, description="band around the target speed")
+    share_outside_max: float | None = Field(None, ge=0, le=1)
+    longest_excursion_s_max: float | None = Field(None, ge=0)
+
+
+class J2951Limits(_Strict):
+    """Limits on the simulated driver's SAE J2951 indices (the measured ones are shown only)."""
+
+    ER_pct: tuple[float, float] | None = None
+    DR_pct: tuple[float, float] | None = None
+    EER_pct: tuple[float, float] | None = None
+    ASCR_pct: tuple[float, float] | None = None
+    IWR_pct: tuple[float, float] | None = None
+    RMSSE_kmh_max: float | None = Field(None, ge=0)
+
+
+class Thresholds(_Strict):
+    description: str = ""
+    signals: dict[str, SignalLimits] = Field(default_factory=dict,
+                                             description="per signal; 'default' applies to every signal")
+    cumulative: dict[str, CumulativeLimits] = Field(default_factory=dict,
+                                                    description="per profile; 'default' applies to every one")
+    trace: TraceLimits = TraceLimits()
+    j2951: J2951Limits = J2951Limits()
+    window_s: float | None = Field(None, gt=0, description="fixed statistics windows; default: the cycle's phases")
+    max_lag_s: float = Field(2.0, ge=0, description="search range of the lag estimate")
+
+    def signal_limits(self, name: str) -> SignalLimits:
+        base = self.signals.get("default", SignalLimits()).model_dump()
+        own = self.signals.get(name)
+        if own is not None:
+            base.update({k: v for k, v in own.model_dump().items() if v is not None})
+        return SignalLimits(**base)
+
+    def cumulative_limits(self, name: str) -> CumulativeLimits:
+        base = self.cumulative.get("default", CumulativeLimits()).model_dump()
+        own = self.cumulative.get(name)
+        if own is not None:
+            base.update({k: v for k, v in own.model_dump().items() if v is not None})
+        return CumulativeLimits(**base)
+
+
+class ThresholdsError(ValueError):
+    pass
+
+
+def load_thresholds(path: str | Path | None) -> Thresholds:
+    """Thresholds from YAML (None: no limits, every check informative)."""
+    if path is None:
+        return Thresholds()
+    path = Path(path)
+    try:
+        tree = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except OSError as exc:
+        raise ThresholdsError(f"{path}: cannot read the thresholds ({exc.strerror or exc})") from None
+    except yaml.YAMLError as exc:
+        raise ThresholdsError(f"{path}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    try:
+        return Thresholds.model_validate(tree)
+    except pydantic.ValidationError as exc:
+        err = exc.errors()[0]
+        raise ThresholdsError(f"{path}: {'.'.join(str(p) for p in err['loc'])}: {err['msg']}") from None
+
+
+@dataclass
+class Check:
+    """One metric against its limit."""
+
+    group: str  # signal | cumulative | trace | j2951
+    item: str  # signal or profile name
+    metric: str
+    value: float
+    unit: str
+    limit: str  # "<= 2.5", "in [-2, 4]", "" when not checked
+    passed: bool | None  # None: no limit
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def check_max(value: float, limit: float | None) -> tuple[str, bool | None]:
+    if limit is None:
+        return "", None
+    return f"<= {limit:g}", bool(value == value and value <= limit)
+
+
+def check_min(value: float, limit: float | None) -> tuple[str, bool | None]:
+    if limit is None:
+        return "", None
+    return f">= {limit:g}", bool(value == value and value >= limit)
+
+
+def check_range(value: float, lim: tuple[float, float] | None) -> tuple[str, bool | None]:
+    if lim is None:
+        return "", None
+    return f"in [{lim[0]:g}, {lim[1]:g}]", bool(value == value and lim[0] <= value <= lim[1])

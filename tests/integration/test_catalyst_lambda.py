@@ -1,0 +1,89 @@
+"""Three-way catalyst: lean/rich selectivity, oxygen storage buffering of a lambda step and
+the element balance in transient operation (thesis 3.7, appendix A.4)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from engine_sim.aftertreatment.chemistry import MOLAR_MASS_KG_MOL, I_C3H6, I_C3H8, I_CO, I_H2, I_NO, I_O2
+from engine_sim.aftertreatment.feed import feed_mole_fractions
+from engine_sim.aftertreatment.lightoff import conversion
+from engine_sim.aftertreatment.monolith import Monolith
+from engine_sim.aftertreatment.twc_params import load_catalyst
+
+CAT = Path(__file__).resolve().parents[2] / "configs/aftertreatment/twc_2brick_pdrh.yaml"
+T_WARM_K = 700.0
+P_PA = 1.1e5
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return load_catalyst(CAT)
+
+
+def _feed(spec, lam):
+    f = spec.bench.feed
+    x = feed_mole_fractions(lam, f.CO_at_stoich_ppm, f.NO_ppm, f.HC_ppm_C1, f.slow_HC_share, f.H2_to_CO, f.fuel_H_to_C)
+    return x, spec.bench.mass_flow_kg_h / 3600.0 / float(x @ MOLAR_MASS_KG_MOL) * x
+
+
+def _steady(spec, lam, t_s=300.0):
+    x, n = _feed(spec, lam)
+    m = Monolith(spec, T_WARM_K, 0.5)
+    for _ in range(int(t_s)):
+        out = m.step(1.0, n, T_WARM_K, P_PA, 298.15)
+    return conversion(x, out / out.sum())[0], m
+
+
+def test_lean_feed_collapses_nox_conversion(spec):
+    (co, hc, nox), _ = _steady(spec, 1.05)
+    (_co1, _hc1, nox1), _ = _steady(spec, 1.0)
+    assert co > 0.99 and hc > 0.99
+    assert nox < 0.5 and nox < nox1 - 0.4
+
+
+def test_rich_feed_keeps_nox_and_loses_co_hc(spec):
+    (co, hc, nox), _ = _steady(spec, 0.97)
+    assert nox > 0.99
+    assert co < 0.6 and hc < 0.6
+
+
+def test_oxygen_storage_buffers_a_lean_to_rich_step(spec):
+    """After a lean phase the ceria is charged; a step to lambda 0.97 is buffered for about
+    the stored oxygen over the oxygen deficit of the feed."""
+    _x_l, n_lean = _feed(spec, 1.03)
+    x_r, n_rich = _feed(spec, 0.97)
+    m = Monolith(spec, T_WARM_K, 1.0)
+    for _ in range(300):
+        m.step(1.0, n_lean, T_WARM_K, P_PA, 298.15)
+    stored0 = m.stored_O_mol()
+    deficit = (n_rich[I_CO] + n_rich[I_H2] + 9 * n_rich[I_C3H6] + 10 * n_rich[I_C3H8]) - (2 * n_rich[I_O2] + n_rich[I_NO])
+    t_capacity = stored0 / deficit                     # O atoms over O-atom deficit [s]
+    dt = 0.05
+    conv_co = []
+    for _ in range(int(30.0 / dt)):
+        out = m.step(dt, n_rich, T_WARM_K, P_PA, 298.15)
+        conv_co.append(conversion(x_r, out / out.sum())[0, 0])
+    conv_co = np.array(conv_co)
+    c0, c_inf = conv_co[0], conv_co[-1]
+    assert c0 > 0.95 and c_inf < 0.6
+    # equivalent buffering time: area of the extra CO conversion over the full step
+    t_buffer = float(np.sum((conv_co - c_inf) / (c0 - c_inf)) * dt)
+    print(f"buffer {t_buffer:.2f} s, capacity estimate {t_capacity:.2f} s")
+    assert t_buffer == pytest.approx(t_capacity, rel=0.25)
+    assert m.stored_O_mol() < 0.15 * stored0  # NO keeps a little oxygen on the ceria (reaction 9)
+
+
+def test_element_balance_over_lambda_steps_with_storage(spec):
+    _x, n_lean = _feed(spec, 1.03)
+    _x, n_rich = _feed(spec, 0.97)
+    m = Monolith(spec, 650.0, 0.2)
+    T = 650.0
+    for k in range(400):
+        n = n_lean if (k // 20) % 2 else n_rich
+        T = 650.0 + 100.0 * np.sin(k / 40.0)
+        m.step(0.25, n, T, P_PA, 298.15)
+    assert abs(m.stored_O_mol() - m.stored_O0_mol) > 1e-3 * m.cum_in_mol[I_O2]  # storage did take part
+    bal = m.element_balance()
+    assert max(abs(v) for v in bal.values()) < 1e-3

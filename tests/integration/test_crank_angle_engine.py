@@ -1,0 +1,128 @@
+"""The crank-angle engine on the virtual bench: conservation, step convergence, trends."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from engine_sim.engine.crank_angle import Actuators, CrankAngleEngine, load_engine_params, run_point
+from engine_sim.engine.crank_angle import kernel as K
+from vcal_cli.main import app
+
+REPO = Path(__file__).resolve().parents[2]
+ENGINE = REPO / "configs/engines/ref_2l0_tgdi.yaml"
+PART = Actuators(throttle=1.0, lift_mm=3.0, wastegate=1.0, spark_deg_btdc=20.0)
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_engine_params(ENGINE)
+
+
+@pytest.fixture(scope="module")
+def engine(params):
+    return CrankAngleEngine(params)
+
+
+def point(engine, act=PART, **kw):
+    return run_point(engine, kw.pop("n_rpm", 2000.0), replace(act), **kw)
+
+
+def test_mass_and_energy_close_per_working_cycle(engine):
+    """Per cylinder and cycle: inflow - outflow + injected fuel = change of mass (1e-6 rel.),
+    and dU = (H_in - H_out) - W - Q_wall with absolute enthalpies (energy of the fuel
+    included), closing to 0.5 % of the fuel energy."""
+    r = point(engine)
+    assert r.converged
+    assert r.mass_balance_rel < 1e-6
+    assert r.energy_balance_rel < 5e-3
+
+
+def test_indicated_torque_integral_equals_cycle_work(engine, params):
+    """Mean indicated torque x 4 pi equals the sum of the cylinders' cycle work (∮ p dV)."""
+    point(engine)
+    steps = int(round(720 / params.numerics.step_deg))
+    engine.take_records()
+    # align to a record boundary of cylinder 1 so that each cylinder closes one cycle
+    tq = engine.advance(steps, 2000 * np.pi / 30).copy()
+    rec = engine.take_records()
+    assert len(rec) == 4
+    W = rec[:, 14].sum()
+    assert tq.mean() * 4 * np.pi == pytest.approx(W, rel=5e-3)
+
+
+def test_step_size_convergence(params):
+    """IMEP changes by less than 0.5 % when the crank step is halved (1.0 -> 0.5 deg)."""
+    fine = params.model_copy(update={"numerics": params.numerics.model_copy(update={"step_deg": 0.5 * params.numerics.step_deg})})
+    a = point(CrankAngleEngine(params), spark=20.0)
+    b = point(CrankAngleEngine(fine), spark=20.0)
+    assert abs(a.imep_bar / b.imep_bar - 1.0) < 5e-3
+
+
+def test_late_spark_lowers_imep_and_raises_exhaust_temperature(engine):
+    early = point(engine, spark=20.0)
+    late = point(engine, spark=0.0)
+    assert late.imep_bar < early.imep_bar * 0.97
+    assert late.T_exhaust_K > early.T_exhaust_K + 30.0
+
+
+def test_more_valve_overlap_raises_residual_gas(engine):
+    base = point(engine, act=replace(PART, lift_mm=6.0))
+    overlap = point(engine, act=replace(PART, lift_mm=6.0, ivt_deg=30.0, evt_deg=30.0))
+    assert overlap.residual_gas_fraction > base.residual_gas_fraction * 1.3
+
+
+def test_throttled_load_control_pumps_more_than_lift_control(engine):
+    """Same load (about 100 N m at 2000 1/min): throttle with full lift vs lift with open throttle."""
+    from engine_sim.engine.crank_angle import solve_torque
+
+    lift = solve_torque(engine, 2000.0, 100.0, replace(PART), control="lift", tol_Nm=2.0)
+    throttle = solve_torque(engine, 2000.0, 100.0, replace(PART), control="throttle", tol_Nm=2.0)
+    assert abs(lift.torque_Nm - throttle.torque_Nm) < 4.0
+    assert throttle.pmep_bar < lift.pmep_bar - 0.1  # PMEP is negative work: more negative = more loss
+    assert throttle.bsfc_g_per_kWh > lift.bsfc_g_per_kWh
+
+
+def test_rich_mixture_raises_torque_slightly(engine):
+    act = replace(PART, lift_mm=9.9)
+    stoich = point(engine, act=act, lambda_target=1.0)
+    rich = point(engine, act=act, lambda_target=0.9)
+    assert 1.0 < rich.torque_Nm / stoich.torque_Nm < 1.08
+
+
+def test_cold_oil_lowers_bmep(engine):
+    warm = point(engine, T_oil_K=363.15, spark=20.0)
+    cold = point(engine, T_oil_K=273.15, spark=20.0)
+    assert cold.fmep_bar > warm.fmep_bar * 1.3
+    assert cold.bmep_bar < warm.bmep_bar
+
+
+def test_actuators_are_latched_per_cylinder_at_intake_opening(engine, params):
+    """A LIFT change in mid-cycle reaches each cylinder only at its next intake valve opening."""
+    point(engine)
+    lift_before = engine.la[:, K.L_LIFT].copy()
+    engine.set_actuators(replace(PART, lift_mm=5.0))
+    steps = int(round(720 / params.numerics.step_deg))
+    seen = []
+    for _ in range(steps // 16):  # a quarter cycle (180 deg): one intake opening
+        engine.advance(4, 2000 * np.pi / 30)
+        seen.append(engine.la[:, K.L_LIFT].copy())
+    seen = np.array(seen)
+    changed = (seen[-1] != lift_before).sum()
+    assert changed == 1  # exactly one cylinder has had its intake opening in a quarter cycle
+    assert np.all((seen == lift_before) | (seen == 5.0))
+
+
+def test_cli_engine_point_and_bad_file(tmp_path):
+    res = CliRunner().invoke(app, ["engine", "point", str(ENGINE), "--speed", "2000", "--lift", "3",
+                                   "-o", str(tmp_path / "p.json")])
+    assert res.exit_code == 0, res.output
+    assert "bsfc_g_per_kWh" in res.stdout and (tmp_path / "p.json").exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(ENGINE.read_text().replace("bore_m: 0.0820", "bore_m: -1"))
+    res = CliRunner().invoke(app, ["engine", "point", str(bad), "--speed", "2000"])
+    assert res.exit_code == 2 and "bad.yaml:" in res.stderr and "geometry.bore_m" in res.stderr
