@@ -20,7 +20,8 @@ class NoCatalyst:
     reads: tuple[str, ...] = ()
     writes: tuple[str, ...] = ()
 
-    def summary(self) -> dict[str, tuple[float, str]]:
+    def summary(self, distance_m: float | None = None) -> dict[str, tuple[float, str, str]]:
+        """No KPIs: nothing was computed."""
         return {}
 
 

@@ -74,6 +74,9 @@ def simulate(model: CoupledModel, progress: ProgressFn | None = None, progress_e
     t_grid = np.arange(n_ticks) * dt
     v_target = cycle.speed_at(t_grid)
 
+    # exhaust-side models that run on the ECU grid (emissions first, then the catalyst)
+    exhaust_models = [model.models[kind] for kind in ("nox_co", "hc", "aftertreatment")]
+    exhaust_steps = [m.step for m in exhaust_models if hasattr(m, "step")]
     fuel_kg = 0.0
     status, reason = "completed", ""
     wall0 = time.perf_counter()
@@ -90,6 +93,8 @@ def simulate(model: CoupledModel, progress: ProgressFn | None = None, progress_e
             drv.v_target_mps = v_target[k]
             driver.step(dt, t, sen, drv)
             ecu.step(dt, sen, drv, act)
+            for step_exhaust in exhaust_steps:
+                step_exhaust(dt, sen, bnd)
             recorder.record(k, fuel_kg)
             if k == n_ticks - 1:
                 break

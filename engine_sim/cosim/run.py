@@ -37,6 +37,9 @@ def execute_run(run: LoadedRun, output: str | Path, progress: ProgressFn | None 
     except Exception as exc:  # an unexpected error still leaves a marked result
         raise RuntimeError(f"simulation error: {exc}\n{traceback.format_exc()}") from exc
     summary = compute_summary(result, run.config.output.speed_tolerance_kmh)
+    distance_m = summary["distance_km"][0] * 1e3
+    for kind in ("nox_co", "hc", "aftertreatment"):
+        summary.update(model.models[kind].summary(distance_m))
     models = {kind: {"model": c.entry.name, "summary": c.entry.summary, "origin": c.entry.origin}
               for kind, c in run.models.items()}
     path = write_results(

@@ -24,7 +24,8 @@ class NoEmissions:
     reads: tuple[str, ...] = ()
     writes: tuple[str, ...] = ()
 
-    def summary(self) -> dict[str, tuple[float, str]]:
+    def summary(self, distance_m: float | None = None) -> dict[str, tuple[float, str, str]]:
+        """No KPIs: nothing was computed."""
         return {}
 
 

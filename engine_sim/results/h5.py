@@ -1,0 +1,155 @@
+"""The results file: one self-describing HDF5 file per run.
+
+Layout (``schema_version`` attribute on the root)::
+
+    /meta        attrs: status, reason, created, wall_time_s, real_time_factor,
+                        vcal_version, python, numpy, h5py, run_name, config_file
+                 datasets: config_yaml (the resolved configuration), models (YAML:
+                        kind -> model name and summary), input_hashes (YAML: file -> sha256)
+    /timeseries  one dataset per signal on the ECU grid, attrs units, description
+    /cycles      per cylinder and working cycle records (engines that produce them)
+    /crank       crank-angle traces for requested windows (engines that produce them)
+    /summary     one scalar dataset per KPI, attrs units, description
+
+Files are written under a temporary name in the target folder and renamed at the end,
+so an earlier result is never half-overwritten.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import platform
+import tempfile
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Mapping
+
+import h5py
+import numpy as np
+import yaml
+
+SCHEMA_VERSION = "1.0"
+
+
+def _version(pkg: str) -> str:
+    try:
+        return version(pkg)
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def write_results(
+    path: str | Path,
+    *,
+    status: str,
+    reason: str,
+    config_yaml: str,
+    models: Mapping[str, Mapping[str, str]],
+    input_hashes: Mapping[str, str],
+    timeseries: Mapping[str, tuple[np.ndarray, str, str]],
+    summary: Mapping[str, tuple[float, str, str]],
+    attrs: Mapping[str, object] | None = None,
+    compression_level: int = 4,
+) -> Path:
+    """Write a results file atomically (temporary file + rename). Returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["schema_version"] = SCHEMA_VERSION
+            f.attrs["format"] = "vcal results"
+            meta = f.create_group("meta")
+            meta.attrs["status"] = status
+            meta.attrs["reason"] = reason
+            meta.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+            meta.attrs["vcal_version"] = _version("vcal")
+            meta.attrs["python"] = platform.python_version()
+            meta.attrs["numpy"] = np.__version__
+            meta.attrs["h5py"] = h5py.__version__
+            for k, v in (attrs or {}).items():
+                meta.attrs[k] = v
+            meta.create_dataset("config_yaml", data=config_yaml)
+            meta.create_dataset("models", data=yaml.safe_dump(dict(models), sort_keys=True))
+            meta.create_dataset("input_hashes", data=yaml.safe_dump(dict(input_hashes), sort_keys=True))
+            ts = f.create_group("timeseries")
+            opts = {"compression": "gzip", "compression_opts": compression_level, "shuffle": True} if compression_level else {}
+            for name, (values, unit, desc) in timeseries.items():
+                arr = np.asarray(values, dtype=np.float64)
+                chunk = (min(max(arr.size, 1), 65536),)
+                d = ts.create_dataset(name, data=arr, chunks=chunk if arr.size else None, **(opts if arr.size else {}))
+                d.attrs["units"] = unit
+                d.attrs["description"] = desc
+            f.create_group("cycles")
+            f.create_group("crank")
+            sm = f.create_group("summary")
+            for name, (value, unit, desc) in summary.items():
+                d = sm.create_dataset(name, data=float(value))
+                d.attrs["units"] = unit
+                d.attrs["description"] = desc
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+@dataclass
+class ResultsFile:
+    """Contents of a results file, as plain Python and NumPy objects."""
+
+    path: Path
+    schema_version: str
+    meta: dict
+    config_yaml: str
+    models: dict
+    timeseries: dict[str, np.ndarray]
+    units: dict[str, str]
+    summary: dict[str, float]
+    summary_units: dict[str, str]
+
+    @property
+    def status(self) -> str:
+        return self.meta.get("status", "unknown")
+
+    def dataframe(self):
+        """The time series as a pandas DataFrame indexed by time (needs pandas)."""
+        import pandas as pd
+
+        cols = {k: v for k, v in self.timeseries.items() if k != "time_s"}
+        return pd.DataFrame(cols, index=pd.Index(self.timeseries["time_s"], name="time_s"))
+
+
+class ResultsError(ValueError):
+    """A file that is not a vcal results file, or of an unknown schema version."""
+
+
+def read_results(path: str | Path) -> ResultsFile:
+    """Read a results file written by :func:`write_results`."""
+    path = Path(path)
+    try:
+        f = h5py.File(path, "r")
+    except (OSError, FileNotFoundError) as exc:
+        raise ResultsError(f"{path}: cannot open as HDF5 ({exc})") from None
+    with f:
+        if f.attrs.get("format") != "vcal results":
+            raise ResultsError(f"{path}: not a vcal results file")
+        sv = str(f.attrs["schema_version"])
+        if sv.split(".")[0] != SCHEMA_VERSION.split(".")[0]:
+            raise ResultsError(f"{path}: schema version {sv}, this vcal reads {SCHEMA_VERSION}")
+        meta = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f["meta"].attrs.items()}
+        dec = lambda d: d[()].decode() if isinstance(d[()], bytes) else str(d[()])  # noqa: E731
+        ts = {k: f["timeseries"][k][()] for k in f["timeseries"]}
+        units = {k: f["timeseries"][k].attrs["units"] for k in f["timeseries"]}
+        summ = {k: float(f["summary"][k][()]) for k in f["summary"]}
+        summ_units = {k: f["summary"][k].attrs["units"] for k in f["summary"]}
+        return ResultsFile(path, sv, meta, dec(f["meta"]["config_yaml"]), yaml.safe_load(dec(f["meta"]["models"])),
+                           ts, units, summ, summ_units)
+
+
+def read_timeseries(path: str | Path) -> dict[str, np.ndarray]:
+    """The time series of a results file as arrays (name -> values on the 10 ms grid)."""
+    return read_results(path).timeseries
