@@ -34,21 +34,8 @@ def interp1_clamped(x_axis, y_values, x):
     -------
     float : y(x), held at the first/last value outside the axis.
     """
-    n = x_axis.shape[0]
-    if x <= x_axis[0]:
-        return y_values[0]
-    if x >= x_axis[n - 1]:
-        return y_values[n - 1]
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if x_axis[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    w = (x - x_axis[lo]) / (x_axis[hi] - x_axis[lo])
-    return y_values[lo] + w * (y_values[hi] - y_values[lo])
+    i, w = _bracket(x_axis, x)
+    return y_values[i] + w * (y_values[i + 1] - y_values[i])
 
 
 @njit(cache=True)

@@ -25,6 +25,8 @@ import math
 import numpy as np
 from numba import njit
 
+from engine_sim.maps import interp1_clamped
+
 from .combustion import air_viscosity_Pa_s, laminar_burning_velocity_m_s, taylor_microscale_m
 from .flow import orifice_mass_flow_kg_s
 from .geometry import (cylinder_volume_m3, flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
@@ -108,22 +110,6 @@ def _lift(theta_loc, center, duration, max_lift):
         return 0.0
     s = math.cos(math.pi * d / duration)
     return max_lift * s * s
-
-
-@njit(cache=True)
-def _cd(lift, diam, cd_x, cd_y):
-    """Discharge coefficient vs l/D (table, clamped)."""
-    x = lift / diam
-    n = cd_x.shape[0]
-    if x <= cd_x[0]:
-        return cd_y[0]
-    if x >= cd_x[n - 1]:
-        return cd_y[n - 1]
-    i = 0
-    while cd_x[i + 1] < x:
-        i += 1
-    w = (x - cd_x[i]) / (cd_x[i + 1] - cd_x[i])
-    return cd_y[i] + w * (cd_y[i + 1] - cd_y[i])
 
 
 @njit(cache=True)
@@ -226,78 +212,40 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
             emop = P[P_EMOP0] + la[i, L_EVT]
             li = _lift(thm, imop, dur_i, lmax_i)
             le = _lift(thm, emop, P[P_DUR_EXH], P[P_LIFT_EXH])
-            # intake valves <-> intake manifold (volume 1)
+            # intake valves <-> intake manifold (node 1), exhaust valves <-> exhaust manifold (node 2);
+            # the cylinder is node 3 + i
             if li > 0.0:
-                curtain = math.pi * P[P_DV_INT] * li
-                area = min(curtain, P[P_PORT_INT]) * P[P_NV_INT]
+                area = min(math.pi * P[P_DV_INT] * li, P[P_PORT_INT]) * P[P_NV_INT]
                 pm = vs[1, V_P]
                 if pm >= p_c:
-                    cd = _cd(li, P[P_DV_INT], cd_int_x, cd_int_f)
+                    cd = interp1_clamped(cd_int_x, cd_int_f, li / P[P_DV_INT])
                     md = orifice_mass_flow_kg_s(cd * area, pm, vs[1, V_T], p_c, cvR[1, 0], cvR[1, 1]) * dt
-                    mm = vs[1, V_MA] + vs[1, V_MF] + vs[1, V_MB]
-                    fa = vs[1, V_MA] / mm
-                    ff = vs[1, V_MF] / mm
-                    fb = vs[1, V_MB] / mm
-                    dm[3 + i, 0] += md * fa
-                    dm[3 + i, 1] += md * ff
-                    dm[3 + i, 2] += md * fb
-                    dm[3 + i, 3] += md * cvR[1, 2]
-                    dm[1, 0] -= md * fa
-                    dm[1, 1] -= md * ff
-                    dm[1, 2] -= md * fb
-                    dm[1, 3] -= md * cvR[1, 2]
+                    _move_from_volume(dm, vs, 1, 3 + i, md, cvR[1, 2])
                     cs[i, C_MIN_INT] += md
                     cs[i, C_HIN] += md * cvR[1, 2]
-                    rho_m = pm / (cvR[1, 0] * vs[1, V_T])
-                    cs[i, C_VIN] += md / rho_m
+                    cs[i, C_VIN] += md * cvR[1, 0] * vs[1, V_T] / pm  # inducted volume
                     cs[i, C_AIN] += cd * area * dt
                 else:
-                    cd = _cd(li, P[P_DV_INT], cd_int_x, cd_int_r)
+                    cd = interp1_clamped(cd_int_x, cd_int_r, li / P[P_DV_INT])
                     md = orifice_mass_flow_kg_s(cd * area, p_c, T_c, pm, R_c, g_c) * dt
-                    dm[3 + i, 0] -= md * ya
-                    dm[3 + i, 1] -= md * yf
-                    dm[3 + i, 2] -= md * yb
-                    dm[3 + i, 3] -= md * h_c
-                    dm[1, 0] += md * ya
-                    dm[1, 1] += md * yf
-                    dm[1, 2] += md * yb
-                    dm[1, 3] += md * h_c
+                    _move(dm, 3 + i, 1, md, ya, yf, yb, h_c)
                     cs[i, C_MOUT_INT] += md
                     cs[i, C_HOUT] += md * h_c
             if le > 0.0:
-                curtain = math.pi * P[P_DV_EXH] * le
-                area = min(curtain, P[P_PORT_EXH]) * P[P_NV_EXH]
+                area = min(math.pi * P[P_DV_EXH] * le, P[P_PORT_EXH]) * P[P_NV_EXH]
                 pe = vs[2, V_P]
                 if p_c >= pe:
-                    cd = _cd(le, P[P_DV_EXH], cd_exh_x, cd_exh_f)
+                    cd = interp1_clamped(cd_exh_x, cd_exh_f, le / P[P_DV_EXH])
                     md = orifice_mass_flow_kg_s(cd * area, p_c, T_c, pe, R_c, g_c) * dt
-                    dm[3 + i, 0] -= md * ya
-                    dm[3 + i, 1] -= md * yf
-                    dm[3 + i, 2] -= md * yb
-                    dm[3 + i, 3] -= md * h_c
-                    dm[2, 0] += md * ya
-                    dm[2, 1] += md * yf
-                    dm[2, 2] += md * yb
-                    dm[2, 3] += md * h_c
+                    _move(dm, 3 + i, 2, md, ya, yf, yb, h_c)
                     cs[i, C_MOUT_EXH] += md
                     cs[i, C_HOUT] += md * h_c
                     cs[i, C_HEX] += md * T_c
                     cs[i, C_MEX] += md
                 else:
-                    cd = _cd(le, P[P_DV_EXH], cd_exh_x, cd_exh_r)
+                    cd = interp1_clamped(cd_exh_x, cd_exh_r, le / P[P_DV_EXH])
                     md = orifice_mass_flow_kg_s(cd * area, pe, vs[2, V_T], p_c, cvR[2, 0], cvR[2, 1]) * dt
-                    mm = vs[2, V_MA] + vs[2, V_MF] + vs[2, V_MB]
-                    fa = vs[2, V_MA] / mm
-                    ff = vs[2, V_MF] / mm
-                    fb = vs[2, V_MB] / mm
-                    dm[3 + i, 0] += md * fa
-                    dm[3 + i, 1] += md * ff
-                    dm[3 + i, 2] += md * fb
-                    dm[3 + i, 3] += md * cvR[2, 2]
-                    dm[2, 0] -= md * fa
-                    dm[2, 1] -= md * ff
-                    dm[2, 2] -= md * fb
-                    dm[2, 3] -= md * cvR[2, 2]
+                    _move_from_volume(dm, vs, 2, 3 + i, md, cvR[2, 2])
                     cs[i, C_MIN_EXH] += md
                     cs[i, C_HIN] += md * cvR[2, 2]
             # ---------------- direct injection (evaporation takes h_vap from the charge)
@@ -593,6 +541,27 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
 
 
 @njit(cache=True)
+def _move(dm, src, dst, md, ya, yf, yb, h):
+    """Move md [kg] of a gas with mass fractions (ya, yf, yb) and specific enthalpy h from
+    node src to node dst (rows of dm: d m_a, d m_f, d m_b, d U)."""
+    dm[src, 0] -= md * ya
+    dm[src, 1] -= md * yf
+    dm[src, 2] -= md * yb
+    dm[src, 3] -= md * h
+    dm[dst, 0] += md * ya
+    dm[dst, 1] += md * yf
+    dm[dst, 2] += md * yb
+    dm[dst, 3] += md * h
+
+
+@njit(cache=True)
+def _move_from_volume(dm, vs, j, dst, md, h):
+    """Move md [kg] out of volume j (its composition, enthalpy h) into node dst."""
+    m = vs[j, V_MA] + vs[j, V_MF] + vs[j, V_MB]
+    _move(dm, j, dst, md, vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, h)
+
+
+@njit(cache=True)
 def _flow(a, b, cd_area, vs, cvR, dm, dt):
     """Orifice flow between volumes a and b in whichever direction the pressures drive it."""
     if vs[a, V_P] >= vs[b, V_P]:
@@ -600,19 +569,7 @@ def _flow(a, b, cd_area, vs, cvR, dm, dt):
     else:
         up, dn = b, a
     md = orifice_mass_flow_kg_s(cd_area, vs[up, V_P], vs[up, V_T], vs[dn, V_P], cvR[up, 0], cvR[up, 1]) * dt
-    m = vs[up, V_MA] + vs[up, V_MF] + vs[up, V_MB]
-    fa = vs[up, V_MA] / m
-    ff = vs[up, V_MF] / m
-    fb = vs[up, V_MB] / m
-    h = cvR[up, 2]
-    dm[up, 0] -= md * fa
-    dm[up, 1] -= md * ff
-    dm[up, 2] -= md * fb
-    dm[up, 3] -= md * h
-    dm[dn, 0] += md * fa
-    dm[dn, 1] += md * ff
-    dm[dn, 2] += md * fb
-    dm[dn, 3] += md * h
+    _move_from_volume(dm, vs, up, dn, md, cvR[up, 2])
 
 
 @njit(cache=True)
