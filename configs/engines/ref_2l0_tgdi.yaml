@@ -56,7 +56,7 @@ air_filter:
   loss_coefficient_Pa_s2_per_kg2: 9.0e4   # ~2.6 kPa at 0.17 kg/s rated air flow
 turbocharger:                     # twin-scroll turbo for a 2.0 l, ~200 000 1/min
   compressor_diameter_m: 0.047
-  compressor_psi0: 0.62
+  compressor_psi0: 0.42          # pressure ratio ~3 at the speed limit (U2 ~ 570 m/s)
   compressor_phi_max: 0.22
   compressor_phi_opt: 0.11
   compressor_eta_max: 0.76
@@ -77,7 +77,7 @@ walls:                            # mean surface temperatures, warm engine (Heyw
   piston_K: 540
 heat_transfer:
   model: woschni
-  multiplier: 1.0
+  multiplier: 1.5                 # Woschni scaled for a charge-motion DI engine: brake efficiency 36-37 % at best point
 combustion:
   model: entrainment
   turbulence_multiplier: 1.0     # Blizard-Keck u' = 0.08 u_in (rho_u/rho_i)^0.5 scaled to CA10-90 ~ 18 deg at 2000 1/min

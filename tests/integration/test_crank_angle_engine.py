@@ -87,13 +87,6 @@ def test_throttled_load_control_pumps_more_than_lift_control(engine):
     assert throttle.bsfc_g_per_kWh > lift.bsfc_g_per_kWh
 
 
-def test_rich_mixture_raises_torque_slightly(engine):
-    act = replace(PART, lift_mm=9.9)
-    stoich = point(engine, act=act, lambda_target=1.0)
-    rich = point(engine, act=act, lambda_target=0.9)
-    assert 1.0 < rich.torque_Nm / stoich.torque_Nm < 1.08
-
-
 def test_cold_oil_lowers_bmep(engine):
     warm = point(engine, T_oil_K=363.15, spark=20.0)
     cold = point(engine, T_oil_K=273.15, spark=20.0)

@@ -20,6 +20,8 @@ from . import kernel as K
 from .engine import Actuators, CrankAngleEngine
 
 MBT_CA50_DEG = 8.0
+WINDOW = 6  # cycles whose IMEP, boost and turbo speed must agree within the tolerance
+INERTIA_SPEED_UP = 20.0
 RPM_TO_RAD_S = math.pi / 30.0
 
 
@@ -67,7 +69,7 @@ def _knock_ca50(engine: CrankAngleEngine, n_rpm: float, imep_bar: float) -> floa
 
 def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_target: float = 1.0,
               spark: str | float = "mbt", T_oil_K: float = 363.15, min_cycles: int = 8, max_cycles: int = 80,
-              tol: float = 2e-3, warm_start: bool = True) -> PointResult:
+              tol: float = 3e-3, warm_start: bool = True) -> PointResult:
     """Run to a steady state and return the point's figures."""
     omega = n_rpm * RPM_TO_RAD_S
     steps = int(round(720.0 / engine.params.numerics.step_deg))
@@ -76,11 +78,26 @@ def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_
     if not warm_start:
         engine.reset(n_rpm)
     engine.take_records()
-    prev = None
     r = None
     converged = False
     c = 0
-    imep_hist = []
+    hist: list[np.ndarray] = []
+    # steady state does not depend on the turbocharger's inertia: a lighter rotor on the
+    # bench reaches it in fewer cycles (restored afterwards)
+    J_tc = engine.P[K.P_J_TC]
+    engine.P[K.P_J_TC] = J_tc / INERTIA_SPEED_UP
+    try:
+        converged, c, r, a = _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycles,
+                                      max_cycles, tol, hist)
+    finally:
+        engine.P[K.P_J_TC] = J_tc
+    return _figures(engine, n_rpm, r, a, lambda_target, T_oil_K, c, converged)
+
+
+def _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycles, max_cycles, tol, hist):
+    """Working cycles with fuel and spark control until the last WINDOW cycles agree."""
+    r = None
+    c = 0
     for c in range(1, max_cycles + 1):
         engine.set_actuators(a)
         engine.advance(steps, omega)
@@ -93,18 +110,17 @@ def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_
         ca50 = _nanmean(r[:, 4])
         if spark == "mbt" and math.isfinite(ca50):
             target = _knock_ca50(engine, n_rpm, imep)
-            a.spark_deg_btdc = float(np.clip(a.spark_deg_btdc + 0.8 * (ca50 - target), -10.0, 55.0))
+            a.spark_deg_btdc = float(np.clip(a.spark_deg_btdc + 0.5 * (ca50 - target), -10.0, 55.0))
         elif spark != "mbt":
             a.spark_deg_btdc = float(spark)
-        now = np.array([imep, engine.boost_pressure_Pa / 1e5, ca50 if math.isfinite(ca50) else 0.0])
-        imep_hist.append(imep)
-        if prev is not None and c >= min_cycles:
-            d = np.abs(now - prev) / np.maximum(np.abs(prev), 1.0)
-            if d[0] < tol and d[1] < tol and abs(now[2] - prev[2]) < 0.3:
-                converged = True
-                break
-        prev = now
-    return _figures(engine, n_rpm, r, a, lambda_target, T_oil_K, c, converged)
+        hist.append(np.array([imep, engine.boost_pressure_Pa / 1e5, engine.turbo_speed_rpm / 1e5,
+                              ca50 if math.isfinite(ca50) else 0.0]))
+        if c >= max(min_cycles, WINDOW):
+            w = np.array(hist[-WINDOW:])
+            spread = (w.max(axis=0) - w.min(axis=0)) / np.maximum(np.abs(w.mean(axis=0)), 1.0)
+            if spread[0] < tol and spread[1] < tol and spread[2] < tol and np.ptp(w[:, 3]) < 0.5:
+                return True, c, r, a
+    return False, c, r, a
 
 
 def _nanmean(x: np.ndarray) -> float:
@@ -172,20 +188,26 @@ def solve_torque(engine: CrankAngleEngine, n_rpm: float, target_Nm: float, base:
             name, lo, hi = "lift_mm", lift_min, lift_max
         res_lo = run_point(engine, n_rpm, replace(na, **{name: lo}), lambda_target=lambda_target, T_oil_K=T_oil_K)
         f_lo, f_hi = res_lo.torque_Nm, res_na.torque_Nm
+    # Illinois (modified regula falsi) on the actuator: robust when the torque is strongly
+    # non-linear in it (the wastegate near closed)
     x_lo, x_hi = lo, hi
+    g_lo, g_hi = f_lo - target_Nm, f_hi - target_Nm
     res = res_na
+    side = 0
     for _ in range(max_iter):
-        # secant inside the bracket (torque monotonic in the actuator)
-        if f_hi == f_lo:
-            x = 0.5 * (x_lo + x_hi)
-        else:
-            x = x_lo + (target_Nm - f_lo) * (x_hi - x_lo) / (f_hi - f_lo)
-            x = min(max(x, min(x_lo, x_hi) + 0.02 * abs(x_hi - x_lo)), max(x_lo, x_hi) - 0.02 * abs(x_hi - x_lo))
-        res = run_point(engine, n_rpm, replace(act, **{name: x}), lambda_target=lambda_target, T_oil_K=T_oil_K)
-        if abs(res.torque_Nm - target_Nm) < tol_Nm:
+        x = x_hi - g_hi * (x_hi - x_lo) / (g_hi - g_lo) if g_hi != g_lo else 0.5 * (x_lo + x_hi)
+        res = run_point(engine, n_rpm, replace(act, **{name: x}), lambda_target=lambda_target, T_oil_K=T_oil_K,
+                        max_cycles=150 if name == "wastegate" else 80)
+        g = res.torque_Nm - target_Nm
+        if abs(g) < tol_Nm:
             break
-        if (res.torque_Nm - target_Nm) * (f_lo - target_Nm) > 0:
-            x_lo, f_lo = x, res.torque_Nm
+        if g * g_hi < 0.0:
+            x_lo, g_lo = x_hi, g_hi
+            x_hi, g_hi = x, g
+            side = 0
         else:
-            x_hi, f_hi = x, res.torque_Nm
+            x_hi, g_hi = x, g
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
     return res

@@ -390,6 +390,7 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 dmb = (cs[i, C_ME] - m_bz) / tau_b * dt
                 dmb = max(min(dmb, cs[i, C_ME] - m_bz, m_u * 0.999), 0.0)
                 # burning converts unburned A+F (in their zone proportions) into products
+                xb_prev = (cs[i, C_MCOMB] - cs[i, C_MA] - cs[i, C_MF]) / max(cs[i, C_MCOMB], 1e-12)
                 da = dmb * ya_u
                 dfu = dmb * yf_u
                 cs[i, C_MA] -= da
@@ -397,12 +398,10 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 cs[i, C_MB] += da + dfu
                 cs[i, C_MBZ] = m_bz + dmb
                 xb = (cs[i, C_MCOMB] - cs[i, C_MA] - cs[i, C_MF]) / max(cs[i, C_MCOMB], 1e-12)
-                if cs[i, C_CA10] < 0.0 and xb >= 0.1:
-                    cs[i, C_CA10] = th1
-                if cs[i, C_CA50] < 0.0 and xb >= 0.5:
-                    cs[i, C_CA50] = th1
-                if cs[i, C_CA90] < 0.0 and xb >= 0.9:
-                    cs[i, C_CA90] = th1
+                # crank angles of 10/50/90 % burned, interpolated within the step
+                for col, level in ((C_CA10, 0.1), (C_CA50, 0.5), (C_CA90, 0.9)):
+                    if cs[i, col] < 0.0 and xb >= level:
+                        cs[i, col] = (th0 + dth * (level - xb_prev) / max(xb - xb_prev, 1e-12)) % 720.0
                 # unburned zone: isentropic compression with its heat loss
                 # unburned zone: its heat loss here, its isentropic compression in the
                 # pressure solve below
