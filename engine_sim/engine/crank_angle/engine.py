@@ -56,6 +56,12 @@ class CrankAngleEngine:
         self.params_knock = (np.asarray(kn.x, float), np.asarray(kn.values, float))
         self.phi = 1.0
         self._u_prod, self._R_prod = self.tables.products_at(1.0)
+        from .geometry import cylinder_volume_m3
+
+        step = params.numerics.step_deg
+        n_tab = int(round(720.0 / step))
+        self.V_tab = np.array([cylinder_volume_m3(k * step * math.pi / 180.0, self.P[K.P_BORE], self.P[K.P_CRANK_R],
+                                                  self.P[K.P_ROD], self.P[K.P_VC]) for k in range(n_tab + 1)])
         self.rec = np.zeros((4096, K.N_REC))
         self.rec_info = np.zeros(1)
         self.act = np.zeros(K.N_ACT)
@@ -143,13 +149,13 @@ class CrankAngleEngine:
         self.P[K.P_T_AMB] = T_K
         self.P[K.P_T_IC_COOL] = T_K
 
-    def _fill(self, T_K: float, p_Pa: float, V_m3: float, yb: float = 0.0) -> tuple[float, float, float, float]:
+    def _fill(self, T_K: float, p_Pa: float, V_m3: float, yb: float = 0.0) -> tuple[float, float, float, float, float, float]:
         t = self.tables
         ya = 1.0 - yb
-        u, _cv, R = mix_uR(t.u_air, t.u_fuel, t.R_air, t.R_fuel, self._u_prod, self._R_prod, t.logp_grid,
-                           t.T0_K, t.dT_K, ya, 0.0, yb, T_K, p_Pa)
+        u, cv, R = mix_uR(t.u_air, t.u_fuel, t.R_air, t.R_fuel, self._u_prod, self._R_prod, t.logp_grid,
+                          t.T0_K, t.dT_K, ya, 0.0, yb, T_K, p_Pa)
         m = p_Pa * V_m3 / (R * T_K)
-        return m * ya, m * yb, m * u, m
+        return m * ya, m * yb, m * u, m, cv, R
 
     def reset(self, n_rpm: float = 2000.0) -> None:
         """All volumes at ambient state, turbocharger slow, crank at 0."""
@@ -157,19 +163,22 @@ class CrankAngleEngine:
         self.vs = np.zeros((3, K.N_VOL_STATE))
         for j, (V, T, yb) in enumerate(((self.P[K.P_V_CA], T0, 0.0), (self.P[K.P_V_IM], T0, 0.0),
                                         (self.P[K.P_V_EM], 700.0, 1.0))):
-            ma, mb, U, _m = self._fill(T, p0, V, yb)
+            ma, mb, U, _m, cv, R = self._fill(T, p0, V, yb)
+            self.vs[j, K.V_CV] = cv
+            self.vs[j, K.V_R] = R
             self.vs[j, K.V_MA] = ma
             self.vs[j, K.V_MB] = mb
             self.vs[j, K.V_U] = U
             self.vs[j, K.V_T] = T
             self.vs[j, K.V_P] = p0
         self.cs = np.zeros((self.n_cyl, K.N_CYL_STATE))
-        from .geometry import cylinder_volume_m3
-
+        step = self.params.numerics.step_deg
         for i in range(self.n_cyl):
             th = (0.0 - self.offsets[i]) % 720.0
-            V = cylinder_volume_m3(th * math.pi / 180.0, self.P[K.P_BORE], self.P[K.P_CRANK_R], self.P[K.P_ROD], self.P[K.P_VC])
-            ma, mb, U, m = self._fill(T0 + 50.0, p0, V, 0.1)
+            V = self.V_tab[int(round(th / step))]
+            ma, mb, U, m, cv, R = self._fill(T0 + 50.0, p0, V, 0.1)
+            self.cs[i, K.C_CV] = cv
+            self.cs[i, K.C_R] = R
             self.cs[i, K.C_MA] = ma
             self.cs[i, K.C_MB] = mb
             self.cs[i, K.C_U] = U
@@ -208,7 +217,7 @@ class CrankAngleEngine:
         t = self.tables
         K.advance(n_steps, self.params.numerics.step_deg, omega_rad_s, self.P, self.offsets, *self.cd,
                   t.u_air, t.u_fuel, t.R_air, t.R_fuel, self._u_prod, self._R_prod, t.logp_grid, t.T0_K, t.dT_K,
-                  self.cs, self.la, self.act, self.vs, self.g, self.rec, self.rec_info, torque_out)
+                  self.V_tab, self.cs, self.la, self.act, self.vs, self.g, self.rec, self.rec_info, torque_out)
         return torque_out[:n_steps]
 
     def take_records(self) -> np.ndarray:

@@ -32,7 +32,7 @@ from .flow import orifice_mass_flow_kg_s
 from .geometry import (cylinder_volume_m3, flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
                        flame_wall_areas_m2, piston_velocity_m_per_rad)
 from .heat_transfer import woschni_h_W_m2K, woschni_velocity_m_s
-from .thermo import T_from_u, lin_T, mix_uR, prod_uR
+from .thermo import T_from_u, T_from_u_props, lin_T, mix_uR, prod_uR
 from .turbo import compressor_efficiency, compressor_flow_kg_s, turbine_efficiency
 
 # ---- cylinder state columns
@@ -48,7 +48,8 @@ C_MIN_INT, C_MOUT_INT, C_MIN_EXH, C_MOUT_EXH = 34, 35, 36, 37
 C_HIN, C_HOUT, C_HFUEL, C_U_START, C_M_START = 38, 39, 40, 41, 42
 C_THETA_SPARK, C_FLAME_R = 43, 44
 C_PSPK, C_TSPK, C_VSPK, C_EXPAND = 45, 46, 47, 48
-N_CYL_STATE = 49
+C_CV, C_R = 49, 50  # mixture cv and R at the end of the last step [J/(kg K)]
+N_CYL_STATE = 51
 
 #: columns of a working-cycle record (rec)
 REC_COLUMNS = ("cylinder", "imep_Pa", "pmep_Pa", "ca10_deg", "ca50_deg", "ca90_deg", "p_max_Pa",
@@ -69,7 +70,8 @@ N_ACT = 9
 
 # ---- volume state columns
 V_MA, V_MF, V_MB, V_U, V_T, V_P = 0, 1, 2, 3, 4, 5
-N_VOL_STATE = 6
+V_CV, V_R = 6, 7  # mixture cv and R at the end of the last step [J/(kg K)]
+N_VOL_STATE = 8
 
 # ---- globals
 G_THETA, G_OMEGA_TC, G_MDOT_AF, G_MDOT_C, G_MDOT_TH, G_MDOT_T, G_MDOT_WG = 0, 1, 2, 3, 4, 5, 6
@@ -149,14 +151,16 @@ def intake_profile(P, lift_mm):
 @njit(cache=True)
 def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd_int_r, cd_exh_x, cd_exh_f, cd_exh_r,
             u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
-            cs, la, act, vs, g, rec, rec_info, torque_out):
+            V_tab, cs, la, act, vs, g, rec, rec_info, torque_out):
     """Advance the engine by n_steps of dtheta_deg at constant crank speed omega_rad_s.
 
+    V_tab[k] is the cylinder volume at k * dtheta_deg (k = 0 .. 720 / dtheta_deg) [m^3].
     torque_out[k] receives the indicated crankshaft torque of step k [N m].
     Working-cycle records are appended to ``rec`` (rows) with rec_info[0] = row count.
     """
     dth = dtheta_deg
     dt = dth * math.pi / 180.0 / omega_rad_s
+    n_tab = V_tab.shape[0] - 1  # V_tab[k] = V(k dth), k = 0..n_tab (720 deg)
     ncyl = int(P[P_NCYL])
     B = P[P_BORE]
     Rb = 0.5 * B
@@ -173,20 +177,19 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
         # --- volume properties
         for j in range(3):
             m = vs[j, V_MA] + vs[j, V_MF] + vs[j, V_MB]
-            ya = vs[j, V_MA] / m
-            yf = vs[j, V_MF] / m
-            yb = vs[j, V_MB] / m
-            u, cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, vs[j, V_T], vs[j, V_P])
+            R = vs[j, V_R]
+            cv = vs[j, V_CV]
             cvR[j, 0] = R
             cvR[j, 1] = (cv + R) / cv
-            cvR[j, 2] = u + R * vs[j, V_T]
+            cvR[j, 2] = vs[j, V_U] / m + R * vs[j, V_T]
         torque = 0.0
         for i in range(ncyl):
             th0 = (theta - offsets[i]) % 720.0
             th1 = th0 + dth
             thm = th0 + 0.5 * dth
-            V0 = cylinder_volume_m3(th0 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
-            V1 = cylinder_volume_m3(th1 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
+            k0 = int(th0 / dth + 0.5) % n_tab
+            V0 = V_tab[k0]
+            V1 = V_tab[k0 + 1]
             dV = V1 - V0
             m_c = cs[i, C_MA] + cs[i, C_MF] + cs[i, C_MB]
             ya = cs[i, C_MA] / m_c
@@ -194,7 +197,9 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
             yb = cs[i, C_MB] / m_c
             p_c = cs[i, C_P]
             T_c = cs[i, C_T]
-            u_c, cv_c, R_c = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T_c, p_c)
+            cv_c = cs[i, C_CV]
+            R_c = cs[i, C_R]
+            u_c = cs[i, C_U] / m_c
             g_c = (cv_c + R_c) / cv_c
             h_c = u_c + R_c * T_c
             # ---------------- working-cycle record at local BDC after firing (180 deg),
@@ -485,15 +490,15 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
             vs[j, V_MB] += dm[j, 2]
             vs[j, V_U] += dm[j, 3]
             m = vs[j, V_MA] + vs[j, V_MF] + vs[j, V_MB]
-            T = T_from_u(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
-                         vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, vs[j, V_U] / m, vs[j, V_P], vs[j, V_T])
-            _u, _cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
-                                vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, T, vs[j, V_P])
+            T, cv, R = T_from_u_props(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT,
+                                      vs[j, V_MA] / m, vs[j, V_MF] / m, vs[j, V_MB] / m, vs[j, V_U] / m,
+                                      vs[j, V_P], vs[j, V_T])
             vs[j, V_T] = T
+            vs[j, V_CV] = cv
+            vs[j, V_R] = R
             vs[j, V_P] = m * R * T / vols[j]
         for i in range(ncyl):
-            th1 = (theta - offsets[i]) % 720.0 + dth
-            V1 = cylinder_volume_m3(th1 * math.pi / 180.0, B, P[P_CRANK_R], P[P_ROD], P[P_VC])
+            V1 = V_tab[int(((theta - offsets[i]) % 720.0) / dth + 0.5) % n_tab + 1]
             cs[i, C_MA] += dm[3 + i, 0]
             cs[i, C_MF] += dm[3 + i, 1]
             cs[i, C_MB] += dm[3 + i, 2]
@@ -525,13 +530,20 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 cs[i, C_TU] = Tu
                 cs[i, C_TB] = Tb
                 cs[i, C_P] = p
-                cs[i, C_T] = p * V1 / (m * (ya * R_air + yf * R_fuel + yb * Rbz))
+                R_mix = ya * R_air + yf * R_fuel + yb * Rbz
+                T_mix = p * V1 / (m * R_mix)
+                cs[i, C_T] = T_mix
+                # mass-weighted zone heat capacities: the mixture's cv for the next step
+                cs[i, C_CV] = (m_u * cvu + m_bz * _cvb) / m
+                cs[i, C_R] = R_mix
             else:
                 u_t = cs[i, C_U] / m
-                T = T_from_u(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_t, p_old, cs[i, C_T])
-                _u, _cv, R = mix_uR(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p_old)
+                T, _cv, R = T_from_u_props(u_air, u_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb,
+                                           u_t, p_old, cs[i, C_T])
                 cs[i, C_T] = T
                 cs[i, C_P] = m * R * T / V1
+                cs[i, C_CV] = _cv
+                cs[i, C_R] = R
                 if cs[i, C_BURN] > 0.5:
                     # young flame: unburned temperature isentropic from the state at spark
                     cs[i, C_TU] = cs[i, C_TSPK] * (cs[i, C_P] / cs[i, C_PSPK]) ** (R / (_cv + R))

@@ -176,7 +176,14 @@ class KnockParams(_Strict):
 
 
 class NumericsParams(_Strict):
-    step_deg: float = Field(gt=0.05, le=2.0)
+    step_deg: float = Field(gt=0.05, le=2.0, description="crank step; must divide 180 deg (firing interval)")
+
+    @model_validator(mode="after")
+    def _divides(self) -> "NumericsParams":
+        k = 180.0 / self.step_deg
+        if abs(k - round(k)) > 1e-9:
+            raise ValueError(f"step_deg: {self.step_deg:g} deg does not divide the 180 deg firing interval")
+        return self
 
 
 class CrankAngleEngineParams(_Strict):

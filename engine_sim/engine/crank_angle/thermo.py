@@ -229,15 +229,26 @@ def mix_uR(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf,
 
 
 @njit(cache=True)
-def T_from_u(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_target, p, T_guess):
-    """Temperature [K] of a mixture with specific internal energy u_target (Newton)."""
+def T_from_u_props(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_target, p, T_guess):
+    """Temperature [K] of a mixture with specific internal energy u_target (Newton), with
+    the mixture's cv and R [J/(kg K)] there (the look-ups of the last iterate)."""
     T = T_guess
+    cv = 1.0
+    R = 287.0
     for _ in range(30):
-        u, cv, _R = mix_uR(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p)
+        u, cv, R = mix_uR(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, T, p)
         dTn = (u_target - u) / cv
         T += dTn
         if T < T0:
             T = T0
         if abs(dTn) < 1e-6:
             break
+    return T, cv, R
+
+
+@njit(cache=True)
+def T_from_u(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb, u_target, p, T_guess):
+    """Temperature [K] of a mixture with specific internal energy u_target (Newton)."""
+    T, _cv, _R = T_from_u_props(th_air, th_fuel, R_air, R_fuel, u_prod, R_prod, logp, T0, dT, ya, yf, yb,
+                                u_target, p, T_guess)
     return T
