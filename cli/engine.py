@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+
+import numpy as np
 from typing import Annotated, Optional
 
 import typer
@@ -90,3 +92,73 @@ def point(
     Console().print(table)
     if output is not None:
         output.write_text(json.dumps(d, indent=1))
+
+
+def _floats(text: str, option: str) -> list[float]:
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        fail(f"{option}: expected comma-separated numbers, got {text!r}")
+    if not vals:
+        fail(f"{option}: expected at least one number")
+    return vals
+
+
+@app.command("sweep")
+def sweep_command(
+    engine_file: Annotated[Path, typer.Argument(help="engine file (model: crank_angle)")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="sweep results (HDF5)")],
+    speeds: Annotated[str, typer.Option(help="engine speeds [1/min], comma-separated")] = "1000,1500,2000,3000,4000,5000,6000",
+    loads: Annotated[str, typer.Option(help="load fractions of the full-load torque, comma-separated")] = "0.1,0.25,0.5,0.75",
+    max_torque: Annotated[float, typer.Option(help="rated torque limit [N m]")] = 320.0,
+    rated_power: Annotated[float, typer.Option(help="rated power [kW]")] = 170.0,
+    oil_temp: Annotated[float, typer.Option(help="oil temperature [K]")] = 363.15,
+    export_map: Annotated[Optional[Path], typer.Option(help="write the tables of the `map` engine (YAML)")] = None,
+    plot: Annotated[Optional[Path], typer.Option(help="PNG with full-load curve and BSFC map")] = None,
+) -> None:
+    """Speed x load grid on the virtual bench: full-load curve, BSFC, residual gas; exportable as `map` engine."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from engine_sim.config import dump_resolved
+    from engine_sim.engine.crank_angle import CrankAngleEngine
+    from engine_sim.engine.crank_angle.sweep import map_engine_tables, sweep, write_sweep_h5
+
+    params = _load(engine_file)
+    sp = sorted(_floats(speeds, "--speeds"))
+    fr = sorted(_floats(loads, "--loads"))
+    if sp[0] < params.idle_speed_rpm * 0.5 or sp[-1] > params.max_speed_rpm:
+        fail(f"--speeds: {sp[0]:g}..{sp[-1]:g} 1/min leaves {params.idle_speed_rpm * 0.5:g}..{params.max_speed_rpm:g}")
+    if fr[0] <= 0.0 or fr[-1] > 1.0:
+        fail(f"--loads: fractions must lie in (0, 1], got {fr[0]:g}..{fr[-1]:g}")
+    engine = CrankAngleEngine(params)
+    console = Console(stderr=True)
+    done = [0]
+    total = len(sp) * len(fr)
+
+    def progress(n, f):
+        done[0] += 1
+        console.print(f"  point {done[0]}/{total}: {n:.0f} 1/min, load {f:g}", highlight=False)
+
+    res = sweep(engine, sp, fr, max_torque_Nm=max_torque, rated_power_W=rated_power * 1e3, T_oil_K=oil_temp,
+                progress=progress)
+    write_sweep_h5(res, output, str(engine_file))
+    table = Table(title=f"full load of {engine_file.name}")
+    for col in ("speed [1/min]", "full load [N m]", "power [kW]", "NA [N m]", "drag [N m]", "BSFC at full load [g/kWh]"):
+        table.add_column(col, justify="right")
+    for k, n in enumerate(res.speeds_rpm):
+        p = res.points[k][-1]
+        table.add_row(f"{n:.0f}", f"{p.torque_Nm:.1f}", f"{p.power_kW:.1f}", f"{res.na_torque_Nm[k]:.1f}",
+                      f"{res.drag_torque_Nm[k]:.1f}", f"{p.bsfc_g_per_kWh:.0f}")
+    Console().print(table)
+    bsfc = res.grid("bsfc_g_per_kWh")
+    k, j = np.unravel_index(np.nanargmin(bsfc), bsfc.shape)
+    typer.echo(f"minimum BSFC {bsfc[k, j]:.1f} g/kWh at {res.speeds_rpm[k]:.0f} 1/min, {res.points[k][j].torque_Nm:.0f} N m")
+    if export_map is not None:
+        tables = map_engine_tables(res, np.linspace(-40.0, max_torque, 16).round(1))
+        export_map.write_text("# tables of the `map` engine from `vcal engine sweep " + engine_file.name + "`\n"
+                              + dump_resolved(tables))
+    if plot is not None:
+        from engine_sim.engine.crank_angle.plots import plot_sweep
+
+        plot_sweep(res, plot)

@@ -119,3 +119,27 @@ def test_cli_engine_point_and_bad_file(tmp_path):
     bad.write_text(ENGINE.read_text().replace("bore_m: 0.0820", "bore_m: -1"))
     res = CliRunner().invoke(app, ["engine", "point", str(bad), "--speed", "2000"])
     assert res.exit_code == 2 and "bad.yaml:" in res.stderr and "geometry.bore_m" in res.stderr
+
+
+def test_cli_engine_sweep_writes_maps_the_map_engine_accepts(tmp_path):
+    """One speed, one part load: HDF5 grids with units, a PNG, and `map` engine tables that
+    validate in the `map` engine's schema when combined with the other engine data."""
+    import h5py
+    import yaml
+
+    from engine_sim.engine.map_engine import MapEngineParams
+
+    out, mp, png = tmp_path / "s.h5", tmp_path / "map.yaml", tmp_path / "s.png"
+    res = CliRunner().invoke(app, ["engine", "sweep", str(ENGINE), "-o", str(out), "--speeds", "1500,3000",
+                                   "--loads", "0.5", "--export-map", str(mp), "--plot", str(png)])
+    assert res.exit_code == 0, res.output
+    assert "minimum BSFC" in res.stdout
+    with h5py.File(out) as f:
+        assert f["points/bsfc_g_per_kWh"].shape == (2, 2) and f["points/bsfc_g_per_kWh"].attrs["units"] == "g/kWh"
+        fl = f["curves/full_load_torque_Nm"][()]
+    assert np.all(np.abs(fl / 320.0 - 1.0) < 0.03)
+    tables = yaml.safe_load(mp.read_text())
+    base = yaml.safe_load((REPO / "configs/engines/ref_2l0_tgdi_map.yaml").read_text())
+    base.update(tables)
+    MapEngineParams.model_validate(base)
+    assert png.stat().st_size > 10_000

@@ -69,8 +69,8 @@ def _knock_ca50(engine: CrankAngleEngine, n_rpm: float, imep_bar: float) -> floa
 
 def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_target: float = 1.0,
               spark: str | float = "mbt", T_oil_K: float = 363.15, min_cycles: int = 8, max_cycles: int = 80,
-              tol: float = 3e-3, warm_start: bool = True) -> PointResult:
-    """Run to a steady state and return the point's figures."""
+              tol: float = 3e-3, warm_start: bool = True, fuel_cut: bool = False) -> PointResult:
+    """Run to a steady state and return the point's figures (``fuel_cut``: motored, no fuel)."""
     omega = n_rpm * RPM_TO_RAD_S
     steps = int(round(720.0 / engine.params.numerics.step_deg))
     a = replace(act, phi=1.0 / lambda_target)
@@ -88,13 +88,14 @@ def run_point(engine: CrankAngleEngine, n_rpm: float, act: Actuators, *, lambda_
     engine.P[K.P_J_TC] = J_tc / INERTIA_SPEED_UP
     try:
         converged, c, r, a = _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycles,
-                                      max_cycles, tol, hist)
+                                      max_cycles, tol, hist, fuel_cut)
     finally:
         engine.P[K.P_J_TC] = J_tc
     return _figures(engine, n_rpm, r, a, lambda_target, T_oil_K, c, converged)
 
 
-def _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycles, max_cycles, tol, hist):
+def _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycles, max_cycles, tol, hist,
+             fuel_cut=False):
     """Working cycles with fuel and spark control until the last WINDOW cycles agree."""
     r = None
     c = 0
@@ -105,7 +106,7 @@ def _iterate(engine, n_rpm, omega, steps, a, afr, lambda_target, spark, min_cycl
         if len(r) == 0:
             continue
         trapped = float(np.mean(r[:, 8]))
-        a.fuel_kg_per_cycle = trapped / (afr * lambda_target)
+        a.fuel_kg_per_cycle = 0.0 if fuel_cut else trapped / (afr * lambda_target)
         imep = float(np.mean(r[:, 1])) / 1e5
         ca50 = _nanmean(r[:, 4])
         if spark == "mbt" and math.isfinite(ca50):
