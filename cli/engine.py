@@ -114,6 +114,8 @@ def sweep_command(
     rated_power: Annotated[float, typer.Option(help="rated power [kW]")] = 170.0,
     oil_temp: Annotated[float, typer.Option(help="oil temperature [K]")] = 363.15,
     export_map: Annotated[Optional[Path], typer.Option(help="write the tables of the `map` engine (YAML)")] = None,
+    export_ecu: Annotated[Optional[Path], typer.Option(help="write the basic ECU's air_path calibration (YAML)")] = None,
+    export_ratings: Annotated[Optional[Path], typer.Option(help="write the engine's ratings (full-load and drag curves, YAML)")] = None,
     plot: Annotated[Optional[Path], typer.Option(help="PNG with full-load curve and BSFC map")] = None,
 ) -> None:
     """Speed x load grid on the virtual bench: full-load curve, BSFC, residual gas; exportable as `map` engine."""
@@ -158,6 +160,21 @@ def sweep_command(
         tables = map_engine_tables(res, np.linspace(-40.0, max_torque, 16).round(1))
         export_map.write_text("# tables of the `map` engine from `vcal engine sweep " + engine_file.name + "`\n"
                               + dump_resolved(tables))
+    if export_ecu is not None:
+        from engine_sim.engine.crank_angle.sweep import ecu_air_path_tables
+
+        v = params.valves.intake
+        ap = ecu_air_path_tables(res, np.array([-20, 0, 10, 20, 40, 60, 80, 100, 130, 160, 200, 240, 280, 320, 340.0]),
+                                 lift_min_mm=max(v.min_lift_m * 1e3, 0.5), lift_max_mm=v.max_lift_m * 1e3,
+                                 afr_stoich=engine.tables.afr_stoich, n_cylinders=params.geometry.n_cylinders)
+        export_ecu.write_text("# air_path of the basic ECU from `vcal engine sweep " + engine_file.name + "`\n"
+                              + dump_resolved(ap))
+    if export_ratings is not None:
+        sp = res.speeds_rpm.round(1).tolist()
+        ratings = {"full_load_torque_Nm": {"x": sp, "values": res.full_load_torque_Nm.round(1).tolist()},
+                   "drag_torque_Nm": {"x": sp, "values": res.drag_torque_Nm.round(1).tolist()}}
+        export_ratings.write_text("# ratings of the engine from `vcal engine sweep " + engine_file.name + "`\n"
+                                  + dump_resolved(ratings))
     if plot is not None:
         from engine_sim.engine.crank_angle.plots import plot_sweep
 

@@ -24,6 +24,7 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "engine_sim.cycles.models",
     "engine_sim.vehicle.longitudinal",
     "engine_sim.engine.map_engine",
+    "engine_sim.engine.crank_angle.model",
     "engine_sim.ecu.basic",
     "engine_sim.driver.pi",
     "engine_sim.emissions.none",

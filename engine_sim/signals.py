@@ -67,6 +67,8 @@ SIGNALS: tuple[Signal, ...] = (
     _s("sensor", "lambda_sensed", "1", "air-fuel equivalence ratio at the lambda sensor", 1.0),
     _s("sensor", "T_exhaust_K", "K", "exhaust gas temperature before the catalyst", 600.0),
     _s("sensor", "clutch_slip_rpm", "1/min", "speed difference across the clutch"),
+    _s("sensor", "p_boost_Pa", "Pa", "charge-air pressure after the intercooler", 101325.0),
+    _s("sensor", "turbo_speed_rpm", "1/min", "turbocharger shaft speed"),
     # engine-out exhaust composition (emission models) and the catalyst's outputs
     _s("sensor", "x_CO_engine_out", "1", "engine-out CO mole fraction, wet [mol/mol]"),
     _s("sensor", "x_HC_engine_out", "1", "engine-out hydrocarbons as C1 mole fraction, wet (FID basis) [mol/mol]"),
@@ -80,6 +82,14 @@ SIGNALS: tuple[Signal, ...] = (
     _s("actuator", "torque_request_Nm", "N*m", "engine brake torque requested by the ECU"),
     _s("actuator", "fuel_cut", "1", "1 = injection cut off (overrun or limiter), 0 = fired"),
     _s("actuator", "lambda_target", "1", "target air-fuel equivalence ratio", 1.0),
+    # air-path, ignition and injection actuators of a crank-angle engine (latched per cylinder)
+    _s("actuator", "throttle_pos", "1", "throttle plate opening 0 closed .. 1 open", 1.0),
+    _s("actuator", "intake_lift_mm", "mm", "intake valve lift command (LIFT)", 9.9),
+    _s("actuator", "ivt_deg", "deg", "intake cam advance from base timing (IVT)"),
+    _s("actuator", "evt_deg", "deg", "exhaust cam retard from base timing (EVT)"),
+    _s("actuator", "wastegate_pos", "1", "wastegate opening 0 closed .. 1 open", 1.0),
+    _s("actuator", "spark_deg_btdc", "deg", "spark advance before firing TDC (IGN)", 15.0),
+    _s("actuator", "fuel_mass_per_cycle_kg", "kg", "fuel injected per cylinder and working cycle"),
 )
 
 SIGNAL_BY_KEY: dict[str, Signal] = {s.key: s for s in SIGNALS}

@@ -271,9 +271,21 @@ def _yaml_error(exc: yaml.MarkedYAMLError, file: str) -> ConfigError:
 # --------------------------------------------------------------------------- composition
 
 
+def _model_name(node: _Node) -> Any:
+    m = node.value.get("model") if isinstance(node.value, dict) else None
+    return m.value if isinstance(m, _Node) else m
+
+
 def _merge(base: _Node, over: _Node) -> _Node:
-    """Deep merge: mappings key by key, anything else replaced by ``over``."""
+    """Deep merge: mappings key by key, anything else replaced by ``over``.
+
+    A mapping that names another ``model`` than the one it merges over replaces it whole:
+    the parameters of one model mean nothing to another.
+    """
     if isinstance(base.value, dict) and isinstance(over.value, dict):
+        mb, mo = _model_name(base), _model_name(over)
+        if mo is not None and mb is not None and mo != mb:
+            return over
         value = dict(base.value)
         for key, child in over.value.items():
             value[key] = _merge(value[key], child) if key in value else child

@@ -56,6 +56,25 @@ class LimiterParams(_Strict):
     gain_Nm_per_rpm: float = Field(gt=0)
 
 
+class AirPathParams(_Strict):
+    """Air path for engines driven by actuators (crank-angle engine): a load command L from a
+    map over speed and torque request (0..1: intake lift from its minimum to its maximum with
+    the throttle open; 1..2: wastegate from open to closed), corrected by a PI controller on
+    the torque error; spark from a map; fuel from the sensed air per cycle and lambda target."""
+
+    load_command: MapSpec = Field(description="x: speed [1/min], y: torque request [N m], values: L 0..2")
+    charge_air_mg: MapSpec = Field(description="cylinder charge model: x: speed [1/min], y: L, values: air per cylinder and cycle [mg]")
+    lambda_ki_per_s: float = Field(ge=0, description="closed-loop lambda: integral gain on the sensed lambda error")
+    spark_deg_btdc: MapSpec = Field(description="x: speed [1/min], y: torque request [N m], values: spark advance [deg]")
+    lift_min_mm: float = Field(gt=0)
+    lift_max_mm: float = Field(gt=0)
+    kp_per_Nm: float = Field(ge=0)
+    ki_per_Nm_s: float = Field(ge=0)
+    integrator_limit: float = Field(gt=0, le=2)
+    stoich_air_fuel_ratio: float = Field(gt=1, lt=40)
+    n_cylinders: int = Field(ge=1, le=16)
+
+
 class BasicEcuParams(_Strict):
     """Calibration of the ``basic`` ECU."""
 
@@ -66,6 +85,7 @@ class BasicEcuParams(_Strict):
     fuel_cut: FuelCutParams
     speed_limiter: LimiterParams
     lambda_target: float = Field(default=1.0, gt=0.6, lt=1.6)
+    air_path: AirPathParams | None = Field(None, description="actuator commands for engines that need them")
 
     @model_validator(mode="after")
     def _pedal_axis(self) -> "BasicEcuParams":
@@ -80,9 +100,24 @@ class BasicEcu:
 
     reads = ("driver.pedal_accel", "sensor.n_engine_rpm")
     writes = ("actuator.torque_request_Nm", "actuator.fuel_cut", "actuator.lambda_target")
+    AIR_PATH_READS = ("sensor.torque_engine_Nm", "sensor.lambda_sensed")
+    AIR_PATH_WRITES = ("actuator.throttle_pos", "actuator.intake_lift_mm", "actuator.ivt_deg", "actuator.evt_deg",
+                       "actuator.wastegate_pos", "actuator.spark_deg_btdc", "actuator.fuel_mass_per_cycle_kg")
 
     def __init__(self, params: BasicEcuParams):
         self.params = params
+        ap = params.air_path
+        if ap is not None:
+            self.reads = self.reads + self.AIR_PATH_READS
+            self.writes = self.writes + self.AIR_PATH_WRITES
+            lm, sm = ap.load_command, ap.spark_deg_btdc
+            self._lx, self._ly, self._lz = (np.asarray(lm.x, float), np.asarray(lm.y, float), np.asarray(lm.values, float))
+            self._sx, self._sy, self._sz = (np.asarray(sm.x, float), np.asarray(sm.y, float), np.asarray(sm.values, float))
+            cm = ap.charge_air_mg
+            self._cx, self._cy, self._cz = (np.asarray(cm.x, float), np.asarray(cm.y, float), np.asarray(cm.values, float))
+        self.lambda_correction = 0.0
+        self.load_integrator = 0.0
+        self.load_command = 0.0
         pm = params.pedal_map
         self._px = np.asarray(pm.x, float)
         self._py = np.asarray(pm.y, float)
@@ -135,6 +170,34 @@ class BasicEcu:
         act.torque_request_Nm = request
         act.fuel_cut = 1.0 if cut else 0.0
         act.lambda_target = P.lambda_target
+        if P.air_path is not None:
+            self._air_path(dt_s, n, request, cut, sensor, act)
+
+    def _air_path(self, dt_s: float, n: float, request: float, cut: bool, sensor, act) -> None:
+        ap = self.params.air_path
+        L_ff = interp2_clamped(self._lx, self._ly, self._lz, n, request)
+        if cut:
+            self.load_integrator = 0.0  # no torque feedback without combustion
+        else:
+            e = request - sensor.torque_engine_Nm
+            self.load_integrator = min(max(self.load_integrator + ap.ki_per_Nm_s * e * dt_s, -ap.integrator_limit),
+                                       ap.integrator_limit)
+            L_ff += ap.kp_per_Nm * e
+        L = min(max(L_ff + self.load_integrator, 0.0), 2.0)
+        self.load_command = L
+        act.throttle_pos = 1.0
+        act.intake_lift_mm = ap.lift_min_mm + min(L, 1.0) * (ap.lift_max_mm - ap.lift_min_mm)
+        act.wastegate_pos = 1.0 - max(L - 1.0, 0.0)
+        act.ivt_deg = 0.0
+        act.evt_deg = 0.0
+        act.spark_deg_btdc = interp2_clamped(self._sx, self._sy, self._sz, n, request)
+        # injection: charge model for the commanded load, trimmed by closed-loop lambda
+        lam_t = self.params.lambda_target
+        if not cut and 0.3 < sensor.lambda_sensed < 3.0:
+            self.lambda_correction = min(max(self.lambda_correction + ap.lambda_ki_per_s
+                                             * (sensor.lambda_sensed - lam_t) * dt_s, -0.25), 0.25)
+        air_per_cycle = interp2_clamped(self._cx, self._cy, self._cz, n, L) * 1e-6
+        act.fuel_mass_per_cycle_kg = air_per_cycle / (ap.stoich_air_fuel_ratio * lam_t) * (1.0 + self.lambda_correction)
 
 
 @register("ecu", "basic", BasicEcuParams,

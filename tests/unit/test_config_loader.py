@@ -678,3 +678,15 @@ def test_dump_resolved_round_trip(cfg):
     assert "&" not in text and "*" not in text
     cfg("dumped.yaml", text)
     assert load_config_tree("dumped.yaml")[0] == tree
+
+
+def test_a_section_naming_another_model_replaces_the_base_section(tmp_path):
+    """Merging `engine: {model: crank_angle, ...}` over a base `engine: {model: map, ...}`
+    must not leave the map engine's keys behind."""
+    (tmp_path / "base.yaml").write_text("engine:\n  model: map\n  fuel_map: 1\n  idle_speed_rpm: 700\n")
+    (tmp_path / "run.yaml").write_text("base: base.yaml\nengine:\n  model: crank_angle\n  bore_m: 0.08\n")
+    tree, _src = load_config_tree(tmp_path / "run.yaml")
+    assert tree["engine"] == {"model": "crank_angle", "bore_m": 0.08}
+    (tmp_path / "same.yaml").write_text("base: base.yaml\nengine:\n  model: map\n  idle_speed_rpm: 750\n")
+    tree, _src = load_config_tree(tmp_path / "same.yaml")
+    assert tree["engine"] == {"model": "map", "fuel_map": 1, "idle_speed_rpm": 750}

@@ -78,7 +78,8 @@ G_THETA, G_OMEGA_TC, G_MDOT_AF, G_MDOT_C, G_MDOT_TH, G_MDOT_T, G_MDOT_WG = 0, 1,
 G_PR_C, G_ETA_C, G_ETA_T, G_T_C_OUT, G_P_TC, G_P_C = 7, 8, 9, 10, 11, 12
 G_E_TURB, G_E_COMP, G_PMAX_LAST, G_FMEP, G_MDOT_IN_CYL, G_T_EXH_VOL = 13, 14, 15, 16, 17, 18
 G_H_AMB_IN, G_H_EXH_OUT, G_M_AMB_IN, G_M_EXH_OUT, G_Q_IC, G_E_FUEL_H = 19, 20, 21, 22, 23, 24
-N_GLOBAL = 25
+G_FUEL_INJ, G_AIR_TRAPPED = 25, 26  # cumulative fuel injected, cumulative air trapped at IVC [kg]
+N_GLOBAL = 27
 
 # ---- parameters (flat array)
 (P_BORE, P_CRANK_R, P_ROD, P_VC, P_VD, P_NCYL,
@@ -265,6 +266,7 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                     dm[3 + i, 3] += mf * hf
                     cs[i, C_FUEL_LEFT] -= mf
                     cs[i, C_FUEL_CYC] += mf
+                    g[G_FUEL_INJ] += mf
                     cs[i, C_HFUEL] += mf * hf
                     cs[i, C_HIN] += mf * hf
             # ---------------- heat transfer (Woschni), zone temperatures
@@ -327,6 +329,7 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 la[i, L_SOI] = act[A_SOI]
                 cs[i, C_FUEL_LEFT] = act[A_FUEL]
             if _crossed(th0, th1, ivc):
+                g[G_AIR_TRAPPED] += cs[i, C_MA]
                 cs[i, C_TRAP_A] = cs[i, C_MA]
                 cs[i, C_TRAP_F] = cs[i, C_MF] + cs[i, C_FUEL_LEFT]
                 cs[i, C_TRAP_B] = cs[i, C_MB]

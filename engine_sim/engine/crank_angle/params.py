@@ -175,6 +175,14 @@ class KnockParams(_Strict):
         description="x: speed [1/min], values: knock-limited CA50 at full load [deg after TDC]")
 
 
+class RatingsParams(_Strict):
+    """Declared curves of the engine (from ``vcal engine sweep``): what a driver and a basic
+    ECU know of it."""
+
+    full_load_torque_Nm: CurveSpec = Field(description="x: speed [1/min], values: brake torque [N m]")
+    drag_torque_Nm: CurveSpec = Field(description="x: speed [1/min], values: motoring torque magnitude [N m]")
+
+
 class NumericsParams(_Strict):
     step_deg: float = Field(gt=0.05, le=2.0, description="crank step; must divide 180 deg (firing interval)")
 
@@ -210,3 +218,4 @@ class CrankAngleEngineParams(_Strict):
     stall_speed_rpm: float = Field(gt=50, lt=1000)
     max_speed_rpm: float = Field(gt=2000, lt=12000)
     numerics: NumericsParams
+    ratings: RatingsParams | None = None

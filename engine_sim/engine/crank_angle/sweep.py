@@ -146,3 +146,58 @@ def map_engine_tables(result: SweepResult, torque_axis_Nm) -> dict:
 
 def points_as_dicts(result: SweepResult) -> list[dict]:
     return [asdict(p) for row in result.points for p in row]
+
+
+def ecu_air_path_tables(result: SweepResult, torque_axis_Nm, *, lift_min_mm: float, lift_max_mm: float,
+                        afr_stoich: float, n_cylinders: int) -> dict:
+    """The ``air_path`` calibration of the basic ECU from a sweep (a base calibration from the
+    virtual bench): load command L (0..1 lift, 1..2 wastegate) and spark vs speed x torque.
+
+    Between swept points linear in torque; below the lowest point L falls along the two
+    lowest points' slope (clamped at 0), above the full load L = 2 (wastegate closed).
+    """
+    T_axis = np.asarray(torque_axis_Nm, float)
+    tq = result.grid("torque_Nm")
+    L_rows, S_rows = [], []
+    for k in range(result.speeds_rpm.size):
+        pts = result.points[k]
+        L = np.array([((p.actuators["lift_mm"] - lift_min_mm) / (lift_max_mm - lift_min_mm)
+                       if p.actuators["wastegate"] >= 0.999 else 2.0 - p.actuators["wastegate"]) for p in pts])
+        S = np.array([p.actuators["spark_deg_btdc"] for p in pts])
+        x = tq[k]
+        order = np.argsort(x)
+        x, L, S = x[order], L[order], S[order]
+        Lv = np.interp(T_axis, x, L)
+        if x.size > 1 and x[1] > x[0]:
+            below = T_axis < x[0]
+            Lv[below] = L[0] + (L[1] - L[0]) / (x[1] - x[0]) * (T_axis[below] - x[0])
+        Lv[T_axis > x[-1]] = 2.0
+        L_rows.append(np.clip(Lv, 0.0, 2.0).round(4).tolist())
+        S_rows.append(np.interp(T_axis, x, S).round(2).tolist())
+    # cylinder charge model: air per cylinder and cycle vs speed and load command
+    L_axis = np.array([0.0, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.25, 1.5, 1.75, 2.0])
+    C_rows = []
+    for k in range(result.speeds_rpm.size):
+        pts = result.points[k]
+        L = np.array([((p.actuators["lift_mm"] - lift_min_mm) / (lift_max_mm - lift_min_mm)
+                       if p.actuators["wastegate"] >= 0.999 else 2.0 - p.actuators["wastegate"]) for p in pts])
+        m = np.array([p.trapped_air_mg for p in pts])
+        order = np.argsort(L)
+        L, m = L[order], m[order]
+        L, idx = np.unique(L, return_index=True)
+        m = m[idx]
+        cv = np.interp(L_axis, L, m)
+        if L.size > 1:
+            below = L_axis < L[0]
+            cv[below] = m[0] + (m[1] - m[0]) / (L[1] - L[0]) * (L_axis[below] - L[0])
+        C_rows.append(np.maximum(cv, 2.0).round(2).tolist())
+    sp = result.speeds_rpm.tolist()
+    return {
+        "charge_air_mg": {"x": sp, "y": L_axis.tolist(), "values": C_rows},
+        "load_command": {"x": sp, "y": T_axis.tolist(), "values": L_rows},
+        "spark_deg_btdc": {"x": sp, "y": T_axis.tolist(), "values": S_rows},
+        "lift_min_mm": lift_min_mm, "lift_max_mm": lift_max_mm,
+        "kp_per_Nm": 0.001, "ki_per_Nm_s": 0.004, "integrator_limit": 0.3,
+        "lambda_ki_per_s": 0.5,
+        "stoich_air_fuel_ratio": round(afr_stoich, 3), "n_cylinders": n_cylinders,
+    }

@@ -1,0 +1,178 @@
+"""Engine model ``crank_angle`` in the co-simulation: the actuator bus in, crank-resolved
+torque out, sensors averaged per working cycle as a production car's sensors would be.
+
+Each ECU tick the kernel runs the crank steps that fit into the tick at the current
+crankshaft speed (the remainder carries over), its indicated torque minus friction
+(Chen–Flynn with the oil temperature, peak pressure of the last cycles) and auxiliary
+torque is binned onto the driveline's steps, so the damper element sees the firing
+pulses. Air, fuel and lambda are counted from the cylinders' own balances.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from engine_sim.maps import interp1_clamped
+from engine_sim.registry import register
+
+from . import kernel as K
+from .bench import solve_torque
+from .engine import Actuators, CrankAngleEngine
+from .params import CrankAngleEngineParams
+
+RPM_TO_RAD_S = math.pi / 30.0
+M_C, M_H, M_O, M_CO2 = 12.011, 1.008, 15.999, 44.0095
+
+
+class _FuelInfo:
+    """What the results need of the fuel: density (liquid) and carbon fraction (from the formula)."""
+
+    def __init__(self, density_kg_per_m3: float, C: float, H: float, O: float, lhv: float):
+        self.density_kg_per_m3 = density_kg_per_m3
+        self.carbon_mass_fraction = C * M_C / (C * M_C + H * M_H + O * M_O)
+        self.lower_heating_value_J_per_kg = lhv
+
+
+class CrankAngleEngineModel:
+    """The crank-angle engine behind the sensor and actuator buses."""
+
+    reads = ("actuator.throttle_pos", "actuator.intake_lift_mm", "actuator.ivt_deg", "actuator.evt_deg",
+             "actuator.wastegate_pos", "actuator.spark_deg_btdc", "actuator.fuel_mass_per_cycle_kg",
+             "actuator.fuel_cut", "actuator.lambda_target", "boundary.T_oil_K", "boundary.torque_aux_Nm",
+             "boundary.p_ambient_Pa", "boundary.T_ambient_K")
+    writes = ("sensor.n_engine_rpm", "sensor.torque_engine_Nm", "sensor.m_dot_fuel_kg_s", "sensor.m_dot_air_kg_s",
+              "sensor.lambda_sensed", "sensor.p_manifold_Pa", "sensor.p_boost_Pa", "sensor.T_exhaust_K",
+              "sensor.turbo_speed_rpm")
+
+    def __init__(self, params: CrankAngleEngineParams):
+        if params.ratings is None:
+            raise ValueError("ratings: the crank_angle engine needs its declared full-load and drag curves in a "
+                             "cycle run (write them with `vcal engine sweep ... --export-map`)")
+        self.params = params
+        self.engine = CrankAngleEngine(params)
+        t = self.engine.tables
+        self.fuel = _FuelInfo(params.fuel.density_kg_per_m3, t.fuel_C, t.fuel_H, t.fuel_O, t.lhv_J_per_kg)
+        self.inertia_kg_m2 = params.inertia_kg_m2
+        self.idle_speed_rpm = params.idle_speed_rpm
+        r = params.ratings
+        self._fl = (np.asarray(r.full_load_torque_Nm.x, float), np.asarray(r.full_load_torque_Nm.values, float))
+        self._dr = (np.asarray(r.drag_torque_Nm.x, float), np.asarray(r.drag_torque_Nm.values, float))
+        self._step = params.numerics.step_deg
+        self._carry_deg = 0.0
+        self._buf = np.zeros(2048)
+        self._act = Actuators()
+        self._p_max_Pa = 40e5
+        self._fuel_prev = 0.0
+        self.m_dot_fuel_kg_s = 0.0
+        self.m_dot_air_kg_s = 0.0
+        self.torque_Nm = 0.0
+        self.torque_cycle_Nm = 0.0
+        self.lambda_actual = 1.0
+        self._imep_last = np.zeros(self.engine.n_cyl)
+        self._trapped_last = np.zeros(self.engine.n_cyl)
+        self._fuel_last = np.zeros(self.engine.n_cyl)
+        self._sub: np.ndarray | None = None
+
+    # --- what the driver and the ECU may know -------------------------------------------
+    def full_load_torque_Nm(self, n_rpm: float) -> float:
+        return interp1_clamped(self._fl[0], self._fl[1], n_rpm)
+
+    def drag_torque_Nm(self, n_rpm: float, T_oil_K: float = 363.15) -> float:
+        return interp1_clamped(self._dr[0], self._dr[1], n_rpm)
+
+    def co2_per_fuel(self) -> float:
+        return self.fuel.carbon_mass_fraction * M_CO2 / M_C
+
+    # --- the run ------------------------------------------------------------------------
+    def start(self, n_rpm: float) -> None:
+        """Warm start: the engine idling at n_rpm, steady, with its auxiliary load only."""
+        e = self.engine
+        lift_min = self.params.valves.intake.min_lift_m * 1e3
+        res = solve_torque(e, n_rpm, 0.0, Actuators(throttle=1.0, lift_mm=max(lift_min, 1.0), wastegate=1.0,
+                                                    spark_deg_btdc=15.0), tol_Nm=1.0)
+        self._act = Actuators(**res.actuators)
+        self._p_max_Pa = res.p_max_bar * 1e5
+        self._fuel_prev = e.g[K.G_FUEL_INJ]
+        self.m_dot_air_kg_s = res.air_flow_kg_h / 3600.0
+        self.m_dot_fuel_kg_s = res.fuel_mg * 1e-6 * e.n_cyl * n_rpm / 120.0
+        self.torque_cycle_Nm = res.torque_Nm
+        self._imep_last[:] = res.imep_bar * 1e5
+        self._trapped_last[:] = res.trapped_air_mg * 1e-6
+        self._fuel_last[:] = res.fuel_mg * 1e-6
+        self._carry_deg = 0.0
+
+    def step(self, dt_s: float, n_sub: int, omega_rad_s: float, act, boundary) -> np.ndarray:
+        e = self.engine
+        a = self._act
+        a.throttle = act.throttle_pos
+        a.lift_mm = act.intake_lift_mm
+        a.ivt_deg = act.ivt_deg
+        a.evt_deg = act.evt_deg
+        a.wastegate = act.wastegate_pos
+        a.spark_deg_btdc = act.spark_deg_btdc
+        a.fuel_kg_per_cycle = 0.0 if act.fuel_cut > 0.5 else act.fuel_mass_per_cycle_kg
+        a.phi = 1.0 / max(act.lambda_target, 0.5)
+        e.set_actuators(a)
+        omega = max(omega_rad_s, 1.0)
+        angle = omega * dt_s * 180.0 / math.pi + self._carry_deg
+        n = int(angle / self._step)
+        self._carry_deg = angle - n * self._step
+        if self._sub is None or self._sub.shape[0] != n_sub:
+            self._sub = np.zeros(n_sub)
+        n_rpm = omega / RPM_TO_RAD_S
+        fmep = e.friction_mep_Pa(n_rpm, self._p_max_Pa, boundary.T_oil_K)
+        T_fric = fmep * e.V_d * e.n_cyl / (4.0 * math.pi)
+        if n > 0:
+            if self._buf.shape[0] < n:
+                self._buf = np.zeros(2 * n)
+            tq = e.advance(n, omega, self._buf)
+            # bin the crank-resolved torque onto the driveline steps of the tick
+            idx = (np.arange(n) * n_sub) // n
+            sums = np.bincount(idx, weights=tq, minlength=n_sub)
+            counts = np.bincount(idx, minlength=n_sub)
+            self._sub[:] = sums / np.maximum(counts, 1)
+            self._sub[counts == 0] = tq.mean()
+        else:
+            self._sub[:] = self.torque_Nm + T_fric + boundary.torque_aux_Nm
+        self._sub -= T_fric + boundary.torque_aux_Nm
+        self.torque_Nm = float(self._sub.mean())
+        rec = e.take_records()
+        for row in rec:
+            c = int(row[0])
+            self._imep_last[c] = row[1]
+            self._trapped_last[c] = row[8]
+            self._fuel_last[c] = row[13]
+            self._p_max_Pa = 0.75 * self._p_max_Pa + 0.25 * row[6]
+        self.torque_cycle_Nm = float(self._imep_last.mean()) * e.V_d * e.n_cyl / (4.0 * math.pi) - T_fric \
+            - boundary.torque_aux_Nm
+        fuel = e.g[K.G_FUEL_INJ]
+        self.m_dot_fuel_kg_s = (fuel - self._fuel_prev) / dt_s  # what was injected in this tick
+        self._fuel_prev = fuel
+        # per working cycle, as a production air-mass sensor and lambda probe report them:
+        # air trapped in the last cycle of each cylinder at the current speed
+        trapped = float(self._trapped_last.mean())
+        self.m_dot_air_kg_s = trapped * e.n_cyl * n_rpm / 120.0
+        f = float(self._fuel_last.mean())
+        self.lambda_actual = trapped / (f * e.tables.afr_stoich) if f > 0.0 else 10.0
+        return self._sub
+
+    def publish(self, sensor, omega_rad_s: float) -> None:
+        e = self.engine
+        sensor.n_engine_rpm = omega_rad_s / RPM_TO_RAD_S
+        sensor.torque_engine_Nm = self.torque_cycle_Nm
+        sensor.m_dot_fuel_kg_s = self.m_dot_fuel_kg_s
+        sensor.m_dot_air_kg_s = self.m_dot_air_kg_s
+        sensor.lambda_sensed = min(self.lambda_actual, 10.0)
+        sensor.p_manifold_Pa = e.manifold_pressure_Pa
+        sensor.p_boost_Pa = e.boost_pressure_Pa
+        sensor.T_exhaust_K = float(e.vs[2, K.V_T])
+        sensor.turbo_speed_rpm = e.turbo_speed_rpm
+
+
+@register("engine", "crank_angle", CrankAngleEngineParams,
+          "crank-angle engine: gas exchange with variable valve train, turbocharger, entrainment combustion, "
+          "Woschni, Chen-Flynn")
+def build_crank_angle(params: CrankAngleEngineParams, ctx) -> CrankAngleEngineModel:
+    return CrankAngleEngineModel(params)
