@@ -118,4 +118,4 @@ max_speed_rpm: 6500
 numerics:
   step_deg: 1.0                   # IMEP changes < 0.2 % when halved (tests)
 ratings:                          # declared curves for driver and ECU, from the bench:
-  include: ref_2l0_tgdi_ratings.yaml   # vcal engine sweep ... --export-ratings (see docs/engine_bench.md)
+  include: ref_2l0_tgdi_ratings.yaml   # written by vcal engine sweep --export-ratings (docs/engine_bench.md)

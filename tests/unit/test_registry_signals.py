@@ -78,7 +78,7 @@ def test_unknown_name_lists_installed_names_and_the_close_match():
         registry.get("engine", "mapp")
     msg = str(exc.value)
     assert "unknown engine model 'mapp'" in msg
-    assert "(installed: map)" in msg
+    assert "(installed: crank_angle, map)" in msg
     assert "did you mean 'map'?" in msg
 
 
@@ -91,7 +91,7 @@ def test_unknown_name_among_several_lists_them_all_sorted():
 def test_unknown_name_without_close_match_gives_no_hint():
     with pytest.raises(RegistryError) as exc:
         registry.get("engine", "zzzzzz")
-    assert "installed: map" in str(exc.value)
+    assert "installed: crank_angle, map" in str(exc.value)
     assert "did you mean" not in str(exc.value)
 
 
