@@ -55,5 +55,6 @@ def execute_run(run: LoadedRun, output: str | Path, progress: ProgressFn | None 
                "run_name": run.config.run.name, "config_file": str(run.path),
                "cycle": model.cycle.name, "ecu_period_s": result.dt_s},
         compression_level=run.config.output.compression_level,
+        cycles=model.engine.cycle_records() if hasattr(model.engine, "cycle_records") else None,
     )
     return RunOutput(result, summary, path)

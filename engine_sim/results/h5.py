@@ -21,7 +21,7 @@ import datetime as _dt
 import os
 import platform
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Mapping
@@ -52,6 +52,7 @@ def write_results(
     summary: Mapping[str, tuple[float, str, str]],
     attrs: Mapping[str, object] | None = None,
     compression_level: int = 4,
+    cycles: Mapping[str, tuple[np.ndarray, str, str]] | None = None,
 ) -> Path:
     """Write a results file atomically (temporary file + rename). Returns the path."""
     path = Path(path)
@@ -83,7 +84,12 @@ def write_results(
                 d = ts.create_dataset(name, data=arr, chunks=chunk if arr.size else None, **(opts if arr.size else {}))
                 d.attrs["units"] = unit
                 d.attrs["description"] = desc
-            f.create_group("cycles")
+            cy = f.create_group("cycles")
+            for name, (values, unit, desc) in (cycles or {}).items():
+                arr = np.asarray(values, dtype=np.float64)
+                d = cy.create_dataset(name, data=arr, **(opts if arr.size else {}))
+                d.attrs["units"] = unit
+                d.attrs["description"] = desc
             f.create_group("crank")
             sm = f.create_group("summary")
             for name, (value, unit, desc) in summary.items():
@@ -110,6 +116,7 @@ class ResultsFile:
     units: dict[str, str]
     summary: dict[str, float]
     summary_units: dict[str, str]
+    cycles: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def status(self) -> str:
@@ -146,8 +153,9 @@ def read_results(path: str | Path) -> ResultsFile:
         units = {k: f["timeseries"][k].attrs["units"] for k in f["timeseries"]}
         summ = {k: float(f["summary"][k][()]) for k in f["summary"]}
         summ_units = {k: f["summary"][k].attrs["units"] for k in f["summary"]}
+        cyc = {k: f["cycles"][k][()] for k in f["cycles"]} if "cycles" in f else {}
         return ResultsFile(path, sv, meta, dec(f["meta"]["config_yaml"]), yaml.safe_load(dec(f["meta"]["models"])),
-                           ts, units, summ, summ_units)
+                           ts, units, summ, summ_units, cyc)
 
 
 def read_timeseries(path: str | Path) -> dict[str, np.ndarray]:

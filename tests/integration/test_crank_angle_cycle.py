@@ -54,6 +54,21 @@ def test_lambda_and_torque_follow_their_targets_in_a_steady_phase(nedc_start):
     assert abs(got - req) < 0.05 * abs(req) + 1.0
 
 
+def test_working_cycles_are_in_the_results_file(nedc_start):
+    """One row per cylinder and working cycle: 150 s with the engine turning ~700-2000 1/min
+    gives thousands of rows; each closes its mass balance."""
+    from engine_sim.results.h5 import read_results
+
+    ro, _ch = nedc_start
+    cyc = read_results(ro.path).cycles
+    n = cyc["imep_Pa"].size
+    assert n > 2000
+    assert set(np.unique(cyc["cylinder"])) == {0.0, 1.0, 2.0, 3.0}
+    fired = cyc["fuel_injected_kg"] > 0
+    assert np.all(np.abs(cyc["mass_in_minus_out_kg"] - cyc["mass_change_kg"])[fired] < 1e-6 * cyc["trapped_air_kg"][fired])
+    assert np.all(np.diff(cyc["time_s"]) >= 0)
+
+
 def test_sensors_of_the_air_path_are_recorded(nedc_start):
     _ro, ch = nedc_start
     for name in ("p_manifold_Pa", "p_boost_Pa", "T_exhaust_K", "turbo_speed_rpm", "intake_lift_mm", "spark_deg_btdc"):

@@ -26,6 +26,27 @@ RPM_TO_RAD_S = math.pi / 30.0
 M_C, M_H, M_O, M_CO2 = 12.011, 1.008, 15.999, 44.0095
 
 
+_REC_UNITS = {
+    "cylinder": ("1", "cylinder index, 0 = cylinder 1"), "imep_Pa": ("Pa", "net IMEP"), "pmep_Pa": ("Pa", "PMEP"),
+    "ca10_deg": ("deg", "10 % burned, after firing TDC"), "ca50_deg": ("deg", "50 % burned, after firing TDC"),
+    "ca90_deg": ("deg", "90 % burned, after firing TDC"), "p_max_Pa": ("Pa", "peak pressure"),
+    "p_max_angle_deg": ("deg", "angle of peak pressure after firing TDC"),
+    "trapped_air_kg": ("kg", "air trapped at IVC"), "trapped_fuel_kg": ("kg", "fuel of the cycle"),
+    "residual_gas_fraction": ("1", "burned-gas mass fraction at IVC"),
+    "T_exhaust_K": ("K", "mass-averaged temperature of the gas leaving through the exhaust valves"),
+    "heat_loss_J": ("J", "wall heat over the cycle"), "fuel_injected_kg": ("kg", "fuel injected"),
+    "work_J": ("J", "indicated work (∮ p dV)"), "mass_in_minus_out_kg": ("kg", "inflow - outflow + fuel"),
+    "mass_change_kg": ("kg", "change of the cylinder mass over the cycle"),
+    "enthalpy_in_minus_out_J": ("J", "absolute enthalpy in - out"),
+    "energy_change_J": ("J", "change of the cylinder's absolute internal energy"),
+    "m_in_intake_kg": ("kg", "inflow through the intake valves"),
+    "m_back_intake_kg": ("kg", "back flow into the intake"), "m_back_exhaust_kg": ("kg", "back flow from the exhaust"),
+    "m_out_exhaust_kg": ("kg", "outflow through the exhaust valves"),
+    "u_prime_ivc_m_s": ("m/s", "turbulence intensity at IVC"), "spark_deg_btdc": ("deg", "spark advance"),
+    "crank_angle_deg": ("deg", "crank angle of cylinder 1 at the record"),
+}
+
+
 class _FuelInfo:
     """What the results need of the fuel: density (liquid) and carbon fraction (from the formula)."""
 
@@ -70,6 +91,8 @@ class CrankAngleEngineModel:
         self.torque_Nm = 0.0
         self.torque_cycle_Nm = 0.0
         self.lambda_actual = 1.0
+        self._records: list[np.ndarray] = []
+        self._t_s = 0.0
         self._imep_last = np.zeros(self.engine.n_cyl)
         self._trapped_last = np.zeros(self.engine.n_cyl)
         self._fuel_last = np.zeros(self.engine.n_cyl)
@@ -139,6 +162,12 @@ class CrankAngleEngineModel:
         self._sub -= T_fric + boundary.torque_aux_Nm
         self.torque_Nm = float(self._sub.mean())
         rec = e.take_records()
+        if rec.shape[0]:
+            stamped = np.empty((rec.shape[0], rec.shape[1] + 1))
+            stamped[:, 0] = self._t_s
+            stamped[:, 1:] = rec
+            self._records.append(stamped)
+        self._t_s += dt_s
         for row in rec:
             c = int(row[0])
             self._imep_last[c] = row[1]
@@ -157,6 +186,15 @@ class CrankAngleEngineModel:
         f = float(self._fuel_last.mean())
         self.lambda_actual = trapped / (f * e.tables.afr_stoich) if f > 0.0 else 10.0
         return self._sub
+
+    def cycle_records(self) -> dict[str, tuple[np.ndarray, str, str]]:
+        """One row per cylinder and working cycle of the run (the results' ``cycles`` group)."""
+        rows = np.concatenate(self._records) if self._records else np.zeros((0, K.N_REC + 1))
+        out = {"time_s": (rows[:, 0], "s", "end of the working cycle (BDC after firing)")}
+        for j, name in enumerate(K.REC_COLUMNS):
+            unit, desc = _REC_UNITS.get(name, ("1", name.replace("_", " ")))
+            out[name] = (rows[:, j + 1], unit, desc)
+        return out
 
     def publish(self, sensor, omega_rad_s: float) -> None:
         e = self.engine
