@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from engine_sim.results.h5 import write_datasets
+
 from .chemistry import I_C3H6, I_C3H8, I_CO, I_NO, MOLAR_MASS_KG_MOL
 from .feed import feed_mole_fractions
 from .monolith import Monolith
@@ -130,7 +132,7 @@ def write_lightoff_h5(path: str | Path, curves: dict[str, LightoffCurve], spec: 
                     g.attrs[f"T50_{p}_K"] = v
                 for el, v in c.element_balance.items():
                     g.attrs[f"element_balance_{el}"] = v
-                for dname, data, unit, desc in (
+                write_datasets(g, (
                     ("time_s", c.t_s, "s", "time since the ramp start"),
                     ("T_inlet_K", c.T_inlet_K, "K", "inlet gas temperature"),
                     ("T_catalyst_K", c.T_catalyst_K, "K", "mean wall temperature (heat-capacity weighted)"),
@@ -138,10 +140,7 @@ def write_lightoff_h5(path: str | Path, curves: dict[str, LightoffCurve], spec: 
                     ("conversion_HC", c.conversion[:, 1], "1", "HC (C1) conversion, eq 3.92"),
                     ("conversion_NOx", c.conversion[:, 2], "1", "NOx conversion, eq 3.92"),
                     ("x_in", c.x_in, "1", "feed mole fractions in the order of /species"),
-                ):
-                    d = g.create_dataset(dname, data=np.asarray(data, dtype=float))
-                    d.attrs["units"] = unit
-                    d.attrs["description"] = desc
+                ))
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -40,6 +40,24 @@ def _version(pkg: str) -> str:
         return "unknown"
 
 
+def write_datasets(group, items, compression_level: int = 0) -> None:
+    """Datasets with ``units`` and ``description`` attributes in an HDF5 group.
+
+    items : iterable of (name, values, unit, description); scalars become scalar datasets,
+    arrays are chunked and (with compression_level > 0) gzip-compressed.
+    """
+    for name, values, unit, desc in items:
+        arr = np.asarray(values, dtype=np.float64)
+        opts = {}
+        if arr.ndim >= 1 and arr.size:
+            opts["chunks"] = (min(arr.shape[0], 65536),) + arr.shape[1:]
+            if compression_level:
+                opts.update(compression="gzip", compression_opts=compression_level, shuffle=True)
+        d = group.create_dataset(name, data=arr if arr.ndim else float(arr), **opts)
+        d.attrs["units"] = unit
+        d.attrs["description"] = desc
+
+
 def write_results(
     path: str | Path,
     *,
@@ -76,26 +94,12 @@ def write_results(
             meta.create_dataset("config_yaml", data=config_yaml)
             meta.create_dataset("models", data=yaml.safe_dump(dict(models), sort_keys=True))
             meta.create_dataset("input_hashes", data=yaml.safe_dump(dict(input_hashes), sort_keys=True))
-            ts = f.create_group("timeseries")
-            opts = {"compression": "gzip", "compression_opts": compression_level, "shuffle": True} if compression_level else {}
-            for name, (values, unit, desc) in timeseries.items():
-                arr = np.asarray(values, dtype=np.float64)
-                chunk = (min(max(arr.size, 1), 65536),)
-                d = ts.create_dataset(name, data=arr, chunks=chunk if arr.size else None, **(opts if arr.size else {}))
-                d.attrs["units"] = unit
-                d.attrs["description"] = desc
-            cy = f.create_group("cycles")
-            for name, (values, unit, desc) in (cycles or {}).items():
-                arr = np.asarray(values, dtype=np.float64)
-                d = cy.create_dataset(name, data=arr, **(opts if arr.size else {}))
-                d.attrs["units"] = unit
-                d.attrs["description"] = desc
+            write_datasets(f.create_group("timeseries"),
+                           ((n, v, u, d) for n, (v, u, d) in timeseries.items()), compression_level)
+            write_datasets(f.create_group("cycles"),
+                           ((n, v, u, d) for n, (v, u, d) in (cycles or {}).items()), compression_level)
             f.create_group("crank")
-            sm = f.create_group("summary")
-            for name, (value, unit, desc) in summary.items():
-                d = sm.create_dataset(name, data=float(value))
-                d.attrs["units"] = unit
-                d.attrs["description"] = desc
+            write_datasets(f.create_group("summary"), ((n, v, u, d) for n, (v, u, d) in summary.items()))
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
