@@ -179,3 +179,35 @@ def sweep_command(
         from engine_sim.engine.crank_angle.plots import plot_sweep
 
         plot_sweep(res, plot)
+
+
+@app.command("transient")
+def transient_command(
+    engine_file: Annotated[Path, typer.Argument(help="engine file (model: crank_angle)")],
+    profile: Annotated[Path, typer.Option("--profile", help="CSV: time_s, speed_rpm and actuator columns")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="results (HDF5)")],
+    oil_temp: Annotated[float, typer.Option(help="oil temperature [K]")] = 363.15,
+) -> None:
+    """Speed and actuators prescribed as time series: the engine's response on the 10 ms grid."""
+    from engine_sim.config import ConfigError
+    from engine_sim.engine.crank_angle.transient import ProfileError, load_profile, run_transient
+    from engine_sim.results.h5 import write_results
+
+    params = _load(engine_file)
+    try:
+        prof = load_profile(profile)
+        series, cycles = run_transient(params, prof, T_oil_K=oil_temp)
+    except (ProfileError, ValueError) as exc:
+        fail(str(exc))
+    except ConfigError as exc:
+        fail(str(exc))
+    t = series["time_s"][0]
+    tq = series["torque_Nm"][0]
+    write_results(output, status="completed", reason="", config_yaml=engine_file.read_text(),
+                  models={"engine": {"model": "crank_angle", "summary": "transient on the bench", "origin": "built-in"}},
+                  input_hashes={}, timeseries=series, cycles=cycles,
+                  summary={"duration_s": (float(t[-1] - t[0]), "s", "profile duration"),
+                           "mean_torque_Nm": (float(tq.mean()), "N*m", "mean brake torque")},
+                  attrs={"mode": "engine transient", "profile": str(profile)})
+    typer.echo(f"wrote {output}: {t.size} ticks, {cycles['imep_Pa'][0].size} working cycles, "
+               f"torque {tq.min():.1f}..{tq.max():.1f} N m")

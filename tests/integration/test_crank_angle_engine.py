@@ -143,3 +143,27 @@ def test_cli_engine_sweep_writes_maps_the_map_engine_accepts(tmp_path):
     base.update(tables)
     MapEngineParams.model_validate(base)
     assert png.stat().st_size > 10_000
+
+
+def test_transient_tip_in_shows_turbo_lag(tmp_path):
+    """2000 1/min, full lift; the wastegate closes at 0.5 s: the torque first jumps to about
+    the naturally aspirated level, then follows the turbocharger over more than 0.3 s."""
+    from engine_sim.results.h5 import read_results
+
+    prof = tmp_path / "tipin.csv"
+    prof.write_text("time_s,speed_rpm,lift_mm,wastegate,spark_deg_btdc\n0.0,2000,9.9,1.0,20\n0.5,2000,9.9,1.0,20\n"
+                    "0.51,2000,9.9,0.25,15\n3.0,2000,9.9,0.25,15\n")
+    out = tmp_path / "t.h5"
+    res = CliRunner().invoke(app, ["engine", "transient", str(ENGINE), "--profile", str(prof), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    r = read_results(out)
+    t, tq, pb = r.timeseries["time_s"], r.timeseries["torque_Nm"], r.timeseries["p_boost_Pa"]
+    final = tq[t > 2.8].mean()
+    assert pb[t > 2.8].mean() > pb[(t > 0.4) & (t < 0.5)].mean() + 0.05e5  # boost builds after the tip-in
+    t90 = t[np.argmax((t > 0.5) & (tq > 0.9 * final))]
+    assert t90 - 0.5 > 0.3
+    assert r.cycles["imep_Pa"].size > 100
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,speed\n0,2000\n1,2000\n")
+    res = CliRunner().invoke(app, ["engine", "transient", str(ENGINE), "--profile", str(bad), "-o", str(out)])
+    assert res.exit_code == 2 and "bad.csv:1: missing column 'speed_rpm'" in res.stderr
