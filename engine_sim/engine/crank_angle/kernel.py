@@ -29,8 +29,8 @@ from engine_sim.maps import interp1_clamped
 
 from .combustion import air_viscosity_Pa_s, laminar_burning_velocity_m_s, taylor_microscale_m
 from .flow import orifice_mass_flow_kg_s
-from .geometry import (cylinder_volume_m3, flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
-                       flame_wall_areas_m2, piston_velocity_m_per_rad)
+from .geometry import (flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
+                       flame_wall_areas_m2)
 from .heat_transfer import woschni_h_W_m2K, woschni_velocity_m_s
 from .thermo import T_from_u, T_from_u_props, lin_T, mix_uR, prod_uR
 from .turbo import compressor_efficiency, compressor_flow_kg_s, turbine_efficiency
