@@ -117,6 +117,8 @@ def test_cli_engine_point_and_bad_file(tmp_path):
     assert "bsfc_g_per_kWh" in res.stdout and (tmp_path / "p.json").exists()
     bad = tmp_path / "bad.yaml"
     bad.write_text(ENGINE.read_text().replace("bore_m: 0.0820", "bore_m: -1"))
+    ratings = ENGINE.with_name("ref_2l0_tgdi_ratings.yaml")
+    (tmp_path / ratings.name).write_text(ratings.read_text())
     res = CliRunner().invoke(app, ["engine", "point", str(bad), "--speed", "2000"])
     assert res.exit_code == 2 and "bad.yaml:" in res.stderr and "geometry.bore_m" in res.stderr
 
