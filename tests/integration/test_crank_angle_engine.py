@@ -169,3 +169,48 @@ def test_transient_tip_in_shows_turbo_lag(tmp_path):
     bad.write_text("time_s,speed\n0,2000\n1,2000\n")
     res = CliRunner().invoke(app, ["engine", "transient", str(ENGINE), "--profile", str(bad), "-o", str(out)])
     assert res.exit_code == 2 and "bad.csv:1: missing column 'speed_rpm'" in res.stderr
+
+
+def _variant(params, **sections):
+    import yaml
+
+    from engine_sim.engine.crank_angle import CrankAngleEngineParams
+
+    d = yaml.safe_load(yaml.safe_dump(params.model_dump(mode="json")))
+    d.update(sections)
+    return CrankAngleEngineParams.model_validate(d)
+
+
+def test_wiebe_combustion_phases_the_burn_as_prescribed(params):
+    """Wiebe d = 50 deg, m = 2, a = 6.908, delay 5 deg, spark 20 deg BTDC:
+    CA50 = -20 + 5 + 50 (ln 2 / 6.908)^(1/3) = 8.23 deg after TDC."""
+    import math
+
+    p = _variant(params, combustion={"model": "wiebe", "duration_deg": 50.0, "shape_m": 2.0,
+                                     "efficiency_a": 6.908, "ignition_delay_deg": 5.0})
+    r = run_point(CrankAngleEngine(p), 2000.0, replace(PART), spark=20.0)
+    expect = -20.0 + 5.0 + 50.0 * (math.log(2.0) / 6.908) ** (1.0 / 3.0)
+    assert r.ca50_deg == pytest.approx(expect, abs=1.0)
+    assert r.mass_balance_rel < 1e-6 and r.energy_balance_rel < 5e-3
+
+
+def test_hohenberg_heat_transfer_is_selectable(params, engine):
+    base = point(engine, spark=20.0)
+    p = _variant(params, heat_transfer={"model": "hohenberg", "multiplier": 1.0})
+    hoh = point(CrankAngleEngine(p), spark=20.0)
+    assert hoh.converged and 0.8 < hoh.imep_bar / base.imep_bar < 1.2
+    assert hoh.imep_bar != base.imep_bar
+
+
+def test_friction_map_with_oil_viscosity_correction(params):
+    """A flat 1.0 bar FMEP map: 1.0 bar with warm oil, x (mu(273 K)/mu_ref)^0.5 cold."""
+    from engine_sim.engine.crank_angle.friction import oil_viscosity_Pa_s
+
+    oil = params.friction.oil.model_dump()
+    fm = {"model": "map", "fmep_bar": {"x": [1000, 6000], "y": [0, 25], "values": [[1.0, 1.0], [1.0, 1.0]]},
+          "oil": oil, "reference_oil_temperature_K": 363.15, "viscosity_exponent": 0.5}
+    e = CrankAngleEngine(_variant(params, friction=fm))
+    assert e.friction_mep_Pa(2000.0, 60e5, 363.15, 8e5) == pytest.approx(1.0e5)
+    ratio = oil_viscosity_Pa_s(273.15, oil["vogel_A_Pa_s"], oil["vogel_B_K"], oil["vogel_C_K"]) / \
+        oil_viscosity_Pa_s(363.15, oil["vogel_A_Pa_s"], oil["vogel_B_K"], oil["vogel_C_K"])
+    assert e.friction_mep_Pa(2000.0, 60e5, 273.15, 8e5) == pytest.approx(1.0e5 * ratio ** 0.5)

@@ -136,7 +136,7 @@ def _figures(engine, n_rpm, r, a, lam, T_oil_K, cycles, converged) -> PointResul
     imep = float(np.mean(r[:, 1]))
     pmep = float(np.mean(r[:, 2]))
     pmax = float(np.max(r[:, 6]))
-    fmep = engine.friction_mep_Pa(n_rpm, pmax, T_oil_K)
+    fmep = engine.friction_mep_Pa(n_rpm, pmax, T_oil_K, imep)
     bmep = imep - fmep
     torque = bmep * V_d * n_cyl / (4.0 * math.pi)
     power = torque * n_rpm * RPM_TO_RAD_S

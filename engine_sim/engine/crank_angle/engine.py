@@ -8,8 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernel as K
+from engine_sim.maps import interp2_clamped
+
 from .friction import chen_flynn_fmep_Pa, oil_viscosity_Pa_s
-from .params import CrankAngleEngineParams
+from .params import ChenFlynnParams, CrankAngleEngineParams, EntrainmentParams, LaminarParams, WoschniParams
 from .thermo import ThermoTables, build_tables, mix_uR
 
 RPM_TO_RAD_S = math.pi / 30.0
@@ -52,6 +54,9 @@ class CrankAngleEngine:
             v.exhaust.cd_forward.x, v.exhaust.cd_forward.values, v.exhaust.cd_reverse.values))
         if v.intake.cd_reverse.x != v.intake.cd_forward.x or v.exhaust.cd_reverse.x != v.exhaust.cd_forward.x:
             raise ValueError("valves: cd_forward and cd_reverse must share their l/D axis")
+        fr = params.friction
+        self._fmep_map = None if isinstance(fr, ChenFlynnParams) else (
+            np.asarray(fr.fmep_bar.x, float), np.asarray(fr.fmep_bar.y, float), np.asarray(fr.fmep_bar.values, float))
         kn = params.knock.full_load_ca50_deg
         self.params_knock = (np.asarray(kn.x, float), np.asarray(kn.values, float))
         self.phi = 1.0
@@ -123,20 +128,38 @@ class CrankAngleEngine:
         P[K.P_T_HEAD] = p.walls.head_K
         P[K.P_T_LINER] = p.walls.liner_K
         P[K.P_T_PISTON] = p.walls.piston_K
-        P[K.P_WO_C1_GE] = p.heat_transfer.C1_gas_exchange
-        P[K.P_WO_C1_CV] = p.heat_transfer.C1_compression
-        P[K.P_WO_C2] = p.heat_transfer.C2_m_per_sK
-        P[K.P_HT_MULT] = p.heat_transfer.multiplier
+        ht = p.heat_transfer
+        P[K.P_HT_MULT] = ht.multiplier
+        if isinstance(ht, WoschniParams):
+            P[K.P_HT_MODEL] = K.HT_WOSCHNI
+            P[K.P_WO_C1_GE] = ht.C1_gas_exchange
+            P[K.P_WO_C1_CV] = ht.C1_compression
+            P[K.P_WO_C2] = ht.C2_m_per_sK
+        else:
+            P[K.P_HT_MODEL] = K.HT_HOHENBERG
         c = p.combustion
-        P[K.P_CENT] = c.turbulence_multiplier
-        P[K.P_CL] = c.integral_scale_multiplier
-        P[K.P_CLAM] = c.taylor_multiplier
-        P[K.P_R_KERNEL] = c.kernel_radius_m
-        P[K.P_C_DISS] = c.dissipation_coefficient
-        P[K.P_UP_FLOOR] = c.piston_turbulence_floor
-        P[K.P_PHI_M] = c.laminar.phi_m
-        P[K.P_BM] = c.laminar.B_m_cm_s
-        P[K.P_BPHI] = c.laminar.B_phi_cm_s
+        # the laminar burning velocity also sets the young flame of the Wiebe law's zones
+        lam = c.laminar if isinstance(c, EntrainmentParams) else LaminarParams()
+        P[K.P_PHI_M] = lam.phi_m
+        P[K.P_BM] = lam.B_m_cm_s
+        P[K.P_BPHI] = lam.B_phi_cm_s
+        P[K.P_R_KERNEL] = 1e-3
+        if isinstance(c, EntrainmentParams):
+            P[K.P_COMB_MODEL] = K.COMB_ENTRAINMENT
+            P[K.P_CENT] = c.turbulence_multiplier
+            P[K.P_CL] = c.integral_scale_multiplier
+            P[K.P_CLAM] = c.taylor_multiplier
+            P[K.P_R_KERNEL] = c.kernel_radius_m
+            P[K.P_C_DISS] = c.dissipation_coefficient
+            P[K.P_UP_FLOOR] = c.piston_turbulence_floor
+        else:
+            P[K.P_COMB_MODEL] = K.COMB_WIEBE
+            P[K.P_WB_DUR] = c.duration_deg
+            P[K.P_WB_M] = c.shape_m
+            P[K.P_WB_A] = c.efficiency_a
+            P[K.P_WB_DELAY] = c.ignition_delay_deg
+            P[K.P_CENT] = P[K.P_CL] = P[K.P_CLAM] = 1.0
+            P[K.P_UP_FLOOR] = 0.25
         P[K.P_T_FUEL] = p.injection.fuel_temperature_K
         P[K.P_H_VAP] = p.injection.latent_heat_J_per_kg
         P[K.P_INJ_DUR] = p.injection.duration_deg
@@ -227,13 +250,18 @@ class CrankAngleEngine:
         self.rec_info[0] = 0
         return out
 
-    def friction_mep_Pa(self, n_rpm: float, p_max_Pa: float, T_oil_K: float) -> float:
+    def friction_mep_Pa(self, n_rpm: float, p_max_Pa: float, T_oil_K: float, imep_Pa: float = 0.0) -> float:
+        """FMEP [Pa]: Chen–Flynn (peak pressure, piston speed) or the FMEP map (speed, IMEP),
+        both with the oil-viscosity correction."""
         f = self.params.friction
         mu = oil_viscosity_Pa_s(T_oil_K, f.oil.vogel_A_Pa_s, f.oil.vogel_B_K, f.oil.vogel_C_K)
         mu_ref = oil_viscosity_Pa_s(f.reference_oil_temperature_K, f.oil.vogel_A_Pa_s, f.oil.vogel_B_K, f.oil.vogel_C_K)
-        Sp = 2.0 * self.params.geometry.stroke_m * n_rpm / 60.0
-        return chen_flynn_fmep_Pa(f.A_Pa, f.B, f.C_Pa_s_per_m, f.D_Pa_s2_per_m2, p_max_Pa, Sp, mu / mu_ref,
-                                  f.viscosity_exponent)
+        if isinstance(f, ChenFlynnParams):
+            Sp = 2.0 * self.params.geometry.stroke_m * n_rpm / 60.0
+            return chen_flynn_fmep_Pa(f.A_Pa, f.B, f.C_Pa_s_per_m, f.D_Pa_s2_per_m2, p_max_Pa, Sp, mu / mu_ref,
+                                      f.viscosity_exponent)
+        m = self._fmep_map
+        return interp2_clamped(m[0], m[1], m[2], n_rpm, imep_Pa / 1e5) * 1e5 * (mu / mu_ref) ** f.viscosity_exponent
 
     @property
     def boost_pressure_Pa(self) -> float:

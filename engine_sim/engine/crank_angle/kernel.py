@@ -31,7 +31,7 @@ from .combustion import air_viscosity_Pa_s, laminar_burning_velocity_m_s, taylor
 from .flow import orifice_mass_flow_kg_s
 from .geometry import (flame_area_m2, flame_radius_for_volume_m, flame_volume_m3,
                        flame_wall_areas_m2)
-from .heat_transfer import woschni_h_W_m2K, woschni_velocity_m_s
+from .heat_transfer import hohenberg_h_W_m2K, woschni_h_W_m2K, woschni_velocity_m_s
 from .thermo import T_from_u, T_from_u_props, lin_T, mix_uR, prod_uR
 from .turbo import compressor_efficiency, compressor_flow_kg_s, turbine_efficiency
 
@@ -96,8 +96,11 @@ N_GLOBAL = 27
  P_CENT, P_CL, P_CLAM, P_R_KERNEL, P_PHI_M, P_BM, P_BPHI,
  P_T_FUEL, P_H_VAP, P_INJ_DUR,
  P_EXH_BACKP, P_LHV, P_HT_MULT,
- P_HA_IM, P_TW_IM, P_HA_EM, P_TW_EM, P_C_DISS, P_UP_FLOOR) = range(69)
-N_PARAM = 69
+ P_HA_IM, P_TW_IM, P_HA_EM, P_TW_EM, P_C_DISS, P_UP_FLOOR,
+ P_HT_MODEL, P_COMB_MODEL, P_WB_DUR, P_WB_M, P_WB_A, P_WB_DELAY) = range(75)
+N_PARAM = 75
+HT_WOSCHNI, HT_HOHENBERG = 0.0, 1.0
+COMB_ENTRAINMENT, COMB_WIEBE = 0.0, 1.0
 
 
 @njit(cache=True)
@@ -282,7 +285,10 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 w = woschni_velocity_m_s(C1, Sp, P[P_WO_C2], P[P_VD], cs[i, C_TSPK], cs[i, C_PSPK], Vr, p_c, p_mot)
             if cs[i, C_EXPAND] > 0.5 and le > 0.0:
                 cs[i, C_EXPAND] = 0.0
-            h_w = woschni_h_W_m2K(B, p_c, T_c, w) * P[P_HT_MULT]
+            if P[P_HT_MODEL] == HT_HOHENBERG:
+                h_w = hohenberg_h_W_m2K(V0, p_c, T_c, Sp) * P[P_HT_MULT]
+            else:
+                h_w = woschni_h_W_m2K(B, p_c, T_c, w) * P[P_HT_MULT]
             s_pist = (V0 - P[P_VC]) / a_pist
             A_head = a_pist * 1.1
             A_pist = a_pist
@@ -393,10 +399,21 @@ def advance(n_steps, dtheta_deg, omega_rad_s, P, offsets, cd_int_x, cd_int_f, cd
                 r_f = flame_radius_for_volume_m(min(V_flame, V0), h_chamber, Rb)
                 cs[i, C_FLAME_R] = r_f
                 Af = flame_area_m2(r_f, h_chamber, Rb)
-                dme = rho_u * Af * (up + SL) * dt
-                cs[i, C_ME] = min(cs[i, C_ME] + dme, cs[i, C_MCOMB] * 1.0 + cs[i, C_MB])
-                dmb = (cs[i, C_ME] - m_bz) / tau_b * dt
-                dmb = max(min(dmb, cs[i, C_ME] - m_bz, m_u * 0.999), 0.0)
+                if P[P_COMB_MODEL] == COMB_WIEBE:
+                    # prescribed burn law: the A+F converted follows x_b(theta) of the cycle's charge
+                    since = (th1 - cs[i, C_THETA_SPARK]) % 720.0 - P[P_WB_DELAY]
+                    xw = 0.0
+                    if since > 0.0:
+                        xw = 1.0 - math.exp(-P[P_WB_A] * (since / P[P_WB_DUR]) ** (P[P_WB_M] + 1.0))
+                    burned_af = cs[i, C_MCOMB] - cs[i, C_MA] - cs[i, C_MF]
+                    dmb = max(xw * cs[i, C_MCOMB] - burned_af, 0.0) / max(ya_u + yf_u, 1e-9)
+                    dmb = min(dmb, m_u * 0.999)
+                    cs[i, C_ME] = m_bz + dmb
+                else:
+                    dme = rho_u * Af * (up + SL) * dt
+                    cs[i, C_ME] = min(cs[i, C_ME] + dme, cs[i, C_MCOMB] * 1.0 + cs[i, C_MB])
+                    dmb = (cs[i, C_ME] - m_bz) / tau_b * dt
+                    dmb = max(min(dmb, cs[i, C_ME] - m_bz, m_u * 0.999), 0.0)
                 # burning converts unburned A+F (in their zone proportions) into products
                 xb_prev = (cs[i, C_MCOMB] - cs[i, C_MA] - cs[i, C_MF]) / max(cs[i, C_MCOMB], 1e-12)
                 da = dmb * ya_u

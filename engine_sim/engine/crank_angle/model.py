@@ -145,7 +145,7 @@ class CrankAngleEngineModel:
         if self._sub is None or self._sub.shape[0] != n_sub:
             self._sub = np.zeros(n_sub)
         n_rpm = omega / RPM_TO_RAD_S
-        fmep = e.friction_mep_Pa(n_rpm, self._p_max_Pa, boundary.T_oil_K)
+        fmep = e.friction_mep_Pa(n_rpm, self._p_max_Pa, boundary.T_oil_K, float(self._imep_last.mean()))
         T_fric = fmep * e.V_d * e.n_cyl / (4.0 * math.pi)
         if n > 0:
             if self._buf.shape[0] < n:

@@ -7,7 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from engine_sim.maps import CurveSpec
+from engine_sim.maps import CurveSpec, MapSpec
 
 
 class _Strict(BaseModel):
@@ -124,6 +124,11 @@ class WoschniParams(_Strict):
     multiplier: float = Field(1.0, gt=0, lt=5)
 
 
+class HohenbergParams(_Strict):
+    model: Literal["hohenberg"] = "hohenberg"
+    multiplier: float = Field(1.0, gt=0, lt=5)
+
+
 class LaminarParams(_Strict):
     phi_m: float = 1.13
     B_m_cm_s: float = 26.32
@@ -141,6 +146,16 @@ class EntrainmentParams(_Strict):
     laminar: LaminarParams = LaminarParams()
 
 
+class WiebeParams(_Strict):
+    """Wiebe burn law (Vibe 1970; Heywood eq 9.23): x_b = 1 - exp(-a ((theta - theta_0) / d)^(m + 1))."""
+
+    model: Literal["wiebe"] = "wiebe"
+    duration_deg: float = Field(gt=5, lt=150, description="combustion duration d [deg]")
+    shape_m: float = Field(2.0, gt=0, lt=10, description="form factor m")
+    efficiency_a: float = Field(6.908, gt=1, lt=20, description="a = -ln(1 - x_b,end); 6.908 for 99.9 %")
+    ignition_delay_deg: float = Field(ge=0, lt=40, description="spark to start of the burn law")
+
+
 class InjectionParams(_Strict):
     start_deg: float = Field(gt=360, lt=600, description="start of injection, 0 = firing TDC (DI in the intake stroke)")
     duration_deg: float = Field(gt=1, lt=200)
@@ -152,6 +167,17 @@ class OilParams(_Strict):
     vogel_A_Pa_s: float = Field(gt=0)
     vogel_B_K: float = Field(gt=0)
     vogel_C_K: float = Field(gt=0, lt=250)
+
+
+class FrictionMapParams(_Strict):
+    """FMEP map over speed and IMEP at the reference oil temperature, scaled for oil
+    temperature by (mu/mu_ref)^exponent (hydrodynamic friction dominates)."""
+
+    model: Literal["map"] = "map"
+    fmep_bar: MapSpec = Field(description="x: speed [1/min], y: IMEP [bar], values: FMEP [bar] at the reference oil temperature")
+    oil: OilParams
+    reference_oil_temperature_K: float = Field(gt=250, lt=450)
+    viscosity_exponent: float = Field(ge=0, le=1)
 
 
 class ChenFlynnParams(_Strict):
@@ -206,10 +232,10 @@ class CrankAngleEngineParams(_Strict):
     turbocharger: TurbochargerParams
     intercooler: IntercoolerParams
     walls: WallParams
-    heat_transfer: WoschniParams = Field(discriminator="model")
-    combustion: EntrainmentParams = Field(discriminator="model")
+    heat_transfer: WoschniParams | HohenbergParams = Field(discriminator="model")
+    combustion: EntrainmentParams | WiebeParams = Field(discriminator="model")
     injection: InjectionParams
-    friction: ChenFlynnParams = Field(discriminator="model")
+    friction: ChenFlynnParams | FrictionMapParams = Field(discriminator="model")
     fuel: FuelSurrogateParams
     knock: KnockParams
     exhaust_back_pressure_Pa: float = Field(ge=0, lt=1e5, description="catalyst + silencer, constant")
