@@ -56,5 +56,6 @@ def execute_run(run: LoadedRun, output: str | Path, progress: ProgressFn | None 
                "cycle": model.cycle.name, "ecu_period_s": result.dt_s},
         compression_level=run.config.output.compression_level,
         cycles=model.engine.cycle_records() if hasattr(model.engine, "cycle_records") else None,
+        crank=model.engine.crank_traces() if hasattr(model.engine, "crank_traces") else None,
     )
     return RunOutput(result, summary, path)

@@ -71,6 +71,7 @@ def write_results(
     attrs: Mapping[str, object] | None = None,
     compression_level: int = 4,
     cycles: Mapping[str, tuple[np.ndarray, str, str]] | None = None,
+    crank: Mapping[str, tuple[np.ndarray, str, str]] | None = None,
 ) -> Path:
     """Write a results file atomically (temporary file + rename). Returns the path."""
     path = Path(path)
@@ -98,7 +99,8 @@ def write_results(
                            ((n, v, u, d) for n, (v, u, d) in timeseries.items()), compression_level)
             write_datasets(f.create_group("cycles"),
                            ((n, v, u, d) for n, (v, u, d) in (cycles or {}).items()), compression_level)
-            f.create_group("crank")
+            write_datasets(f.create_group("crank"),
+                           ((n, v, u, d) for n, (v, u, d) in (crank or {}).items()), compression_level)
             write_datasets(f.create_group("summary"), ((n, v, u, d) for n, (v, u, d) in summary.items()))
         os.replace(tmp, path)
     except BaseException:

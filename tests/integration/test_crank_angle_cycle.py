@@ -13,18 +13,20 @@ from engine_sim.cosim.run import execute_run
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _run(tmp_path, base: str, duration: float | None):
+def _run(tmp_path, base: str, duration: float | None, extra: str = ""):
     run = tmp_path / "run.yaml"
     text = f"base: {REPO / base}\n"
     if duration is not None:
         text += f"run:\n  name: short\n  duration_s: {duration}\n"
+    text += extra
     run.write_text(text)
     return execute_run(load_run(run), tmp_path / "r.h5")
 
 
 @pytest.fixture(scope="module")
 def nedc_start(tmp_path_factory):
-    ro = _run(tmp_path_factory.mktemp("crank"), "configs/runs/nedc_warm_crank.yaml", 150.0)
+    ro = _run(tmp_path_factory.mktemp("crank"), "configs/runs/nedc_warm_crank.yaml", 150.0,
+              "output:\n  crank_windows: [[70.0, 70.2]]\n")
     ch = {k: v[0] for k, v in ro.result.recorder.channels().items()}
     return ro, ch
 
@@ -67,6 +69,25 @@ def test_working_cycles_are_in_the_results_file(nedc_start):
     fired = cyc["fuel_injected_kg"] > 0
     assert np.all(np.abs(cyc["mass_in_minus_out_kg"] - cyc["mass_change_kg"])[fired] < 1e-6 * cyc["trapped_air_kg"][fired])
     assert np.all(np.diff(cyc["time_s"]) >= 0)
+
+
+def test_crank_angle_traces_of_a_requested_window(nedc_start):
+    """70.0-70.2 s at ~1970 1/min: 6.6 crank revolutions, about 2360 steps of 1 deg, 4 cylinders;
+    pressures stay positive (expansion after early intake closing reaches ~0.2 bar) and fire."""
+    from engine_sim.results.h5 import read_results
+
+    ro, _ch = nedc_start
+    import h5py
+
+    with h5py.File(ro.path) as f:
+        crank = {k: f["crank"][k][()] for k in f["crank"]}
+        assert f["crank/p_cylinder_Pa"].attrs["units"] == "Pa"
+    t = crank["time_s"]
+    assert 69.99 <= t[0] and t[-1] <= 70.22
+    assert 2200 < t.size < 2500
+    p = crank["p_cylinder_Pa"]
+    assert p.shape == (t.size, 4) and np.all(p > 0.05e5) and p.max() > 10e5
+    assert read_results(ro.path).cycles["imep_Pa"].size > 0
 
 
 def test_sensors_of_the_air_path_are_recorded(nedc_start):

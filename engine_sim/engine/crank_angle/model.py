@@ -67,7 +67,7 @@ class CrankAngleEngineModel:
               "sensor.lambda_sensed", "sensor.p_manifold_Pa", "sensor.p_boost_Pa", "sensor.T_exhaust_K",
               "sensor.turbo_speed_rpm")
 
-    def __init__(self, params: CrankAngleEngineParams):
+    def __init__(self, params: CrankAngleEngineParams, crank_windows: list[tuple[float, float]] | None = None):
         if params.ratings is None:
             raise ValueError("ratings: the crank_angle engine needs its declared full-load and drag curves in a "
                              "cycle run (write them with `vcal engine sweep ... --export-map`)")
@@ -92,6 +92,8 @@ class CrankAngleEngineModel:
         self.torque_cycle_Nm = 0.0
         self.lambda_actual = 1.0
         self._records: list[np.ndarray] = []
+        self._windows = [tuple(w) for w in (crank_windows or [])]
+        self._trace: list[np.ndarray] = []
         self._t_s = 0.0
         self._imep_last = np.zeros(self.engine.n_cyl)
         self._trapped_last = np.zeros(self.engine.n_cyl)
@@ -150,7 +152,10 @@ class CrankAngleEngineModel:
         if n > 0:
             if self._buf.shape[0] < n:
                 self._buf = np.zeros(2 * n)
-            tq = e.advance(n, omega, self._buf)
+            if self._windows and any(a <= self._t_s < b for a, b in self._windows):
+                tq = self._advance_traced(n, omega)
+            else:
+                tq = e.advance(n, omega, self._buf)
             # bin the crank-resolved torque onto the driveline steps of the tick
             idx = (np.arange(n) * n_sub) // n
             sums = np.bincount(idx, weights=tq, minlength=n_sub)
@@ -187,6 +192,42 @@ class CrankAngleEngineModel:
         self.lambda_actual = trapped / (f * e.tables.afr_stoich) if f > 0.0 else 10.0
         return self._sub
 
+    def _advance_traced(self, n: int, omega: float) -> np.ndarray:
+        """Advance step by step, keeping the crank-angle trace (requested windows only)."""
+        e = self.engine
+        dt_step = self._step * math.pi / 180.0 / omega
+        for k in range(n):
+            e.advance(1, omega, self._buf[k:k + 1])
+            cs, vs = e.cs, e.vs
+            row = np.concatenate(([self._t_s + (k + 1) * dt_step, e.g[K.G_THETA]], cs[:, K.C_P], cs[:, K.C_T],
+                                  np.where(cs[:, K.C_BURN] > 0.5, cs[:, K.C_TU], np.nan),
+                                  np.where(cs[:, K.C_BURN] > 0.5, cs[:, K.C_TB], np.nan),
+                                  cs[:, K.C_MA] + cs[:, K.C_MF] + cs[:, K.C_MB], cs[:, K.C_MBZ],
+                                  vs[:, K.V_P]))
+            self._trace.append(row)
+        return self._buf[:n]
+
+    def crank_traces(self) -> dict[str, tuple[np.ndarray, str, str]]:
+        """Crank-angle traces of the requested windows (the results' ``crank`` group)."""
+        if not self._trace:
+            return {}
+        a = np.array(self._trace)
+        c = self.engine.n_cyl
+        cols = [("time_s", "s", "time"), ("crank_angle_deg", "deg", "crank angle of cylinder 1, 0 = firing TDC")]
+        cols += [("p_cylinder_Pa", "Pa", "cylinder pressure, one column per cylinder"),
+                 ("T_cylinder_K", "K", "mean cylinder gas temperature"),
+                 ("T_unburned_K", "K", "unburned-zone temperature (during combustion)"),
+                 ("T_burned_K", "K", "burned-zone temperature (during combustion)"),
+                 ("m_cylinder_kg", "kg", "cylinder gas mass"),
+                 ("m_burned_zone_kg", "kg", "burned-zone mass (during combustion)")]
+        out = {cols[0][0]: (a[:, 0], *cols[0][1:]), cols[1][0]: (a[:, 1], *cols[1][1:])}
+        for j, (name, unit, desc) in enumerate(cols[2:]):
+            out[name] = (a[:, 2 + j * c:2 + (j + 1) * c], unit, desc)
+        base = 2 + 6 * c
+        for j, name in enumerate(("p_charge_air_Pa", "p_intake_manifold_Pa", "p_exhaust_manifold_Pa")):
+            out[name] = (a[:, base + j], "Pa", name.replace("_", " ")[:-3])
+        return out
+
     def cycle_records(self) -> dict[str, tuple[np.ndarray, str, str]]:
         """One row per cylinder and working cycle of the run (the results' ``cycles`` group)."""
         rows = np.concatenate(self._records) if self._records else np.zeros((0, K.N_REC + 1))
@@ -213,4 +254,4 @@ class CrankAngleEngineModel:
           "crank-angle engine: gas exchange with variable valve train, turbocharger, entrainment combustion, "
           "Woschni, Chen-Flynn")
 def build_crank_angle(params: CrankAngleEngineParams, ctx) -> CrankAngleEngineModel:
-    return CrankAngleEngineModel(params)
+    return CrankAngleEngineModel(params, crank_windows=list(ctx.config.output.crank_windows))
