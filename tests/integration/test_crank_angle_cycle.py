@@ -14,6 +14,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def _run(tmp_path, base: str, duration: float | None, extra: str = ""):
+    tmp_path.mkdir(parents=True, exist_ok=True)
     run = tmp_path / "run.yaml"
     text = f"base: {REPO / base}\n"
     if duration is not None:
@@ -105,3 +106,7 @@ def test_whole_cycles_with_the_crank_angle_engine(case, tmp_path):
     assert s["trace_share_within"] >= 0.99
     assert abs(s["distance_km"] / s["cycle_distance_km"] - 1.0) < 0.01
     assert 5.0 < s["fuel_l_per_100km"] < 9.0
+    if "nedc" in case:
+        # the black-box baseline with tables from the bench sweep burns the same fuel (thesis fig 2.6)
+        fb = _run(tmp_path / "fb", "configs/runs/nedc_warm_map_from_bench.yaml", None)
+        assert fb.summary["fuel_mass_g"][0] == pytest.approx(s["fuel_mass_g"], rel=0.03)
