@@ -1,0 +1,205 @@
+"""Fast NO kinetics of the burned zone: extended Zeldovich + N2O route with gri30's rates.
+
+The radicals (O, H, OH), O2, N2 and N2O-equilibrium are those of the burned gas in
+chemical equilibrium at (T, p) (partial equilibrium of the C/H/O system, Heywood 1988
+§11.2.1); N and N2O are in steady state. With the one-way equilibrium rates R_i of
+
+    (1) N + NO <=> N2 + O      (2) N + O2 <=> NO + O      (3) N + OH <=> NO + H
+    (4) N2O + O <=> 2 NO       (5) N2O (+M) <=> N2 + O (+M)   (6) H + N2O <=> N2 + OH
+
+(GRI-Mech 3.0 reactions 178, 179, 180, 182, 185, 183, rate constants and falloff as in
+the mechanism, evaluated by Cantera at the equilibrium state) and beta = [NO]/[NO]_e:
+
+    d[NO]/dt = 2 R1 (1 - beta^2) / (1 + beta R1 / (R2 + R3))        (Heywood eq 11.8)
+             + 2 R4 (1 - beta^2) / (1 + R4 / (R5 + R6))            (N2O route, N2O steady)
+
+R_i and [NO]_e are tabulated on (ln p, T) for the fuel's products at an equivalence
+ratio, so the hot loop does table look-ups only. A plain three-reaction Zeldovich scheme
+with Heywood's constants gives about half of gri30's NO for a 2500 K / 50 bar burned gas;
+taking the reactions and rates from the same mechanism closes most of that gap.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+T_GRID_K = np.arange(1500.0, 3200.0 + 1.0, 25.0)
+P_GRID_PA = np.array([2e5, 5e5, 10e5, 20e5, 40e5, 80e5, 150e5])
+#: equations of the six reactions, looked up by text in gri30 (robust to numbering)
+REACTIONS = ("N + NO <=> N2 + O", "N + O2 <=> NO + O", "N + OH <=> H + NO", "N2O + O <=> 2 NO",
+             "N2O (+M) <=> N2 + O (+M)", "H + N2O <=> N2 + OH")
+_VERSION = 1
+
+
+def products_composition(phi: float, C: float = 8.0, H: float = 18.0, O: float = 0.0) -> dict[str, float]:
+    """Mole numbers of a CO/H2O/O2/N2/AR mixture with the elements of fuel C_C H_H O_O + air at phi.
+
+    Any mixture with the right elements equilibrates to the same products; CO + H2O + O2
+    keeps every mole number positive up to rich mixtures (phi < 1.47 for iso-octane).
+    """
+    o2_st = C + H / 4.0 - O / 2.0
+    o_atoms = 2.0 * o2_st / phi + O
+    x = {"CO": C, "H2O": H / 2.0, "O2": (o_atoms - C - H / 2.0) / 2.0,
+         "N2": 0.7808 / 0.2095 * o2_st / phi, "AR": 0.0093 / 0.2095 * o2_st / phi}
+    if x["O2"] < 0.0:
+        raise ValueError(f"phi {phi:g} too rich for the CO/H2O/O2 start mixture")
+    return x
+
+
+@dataclass(frozen=True)
+class NoTables:
+    """One-way equilibrium rates R1..R6 [kmol/(m^3 s)], [NO]_e [kmol/m^3], molar density [kmol/m^3]."""
+
+    phi: float
+    logp: np.ndarray
+    T0: float
+    dT: float
+    R: np.ndarray  # (6, np, nT)
+    no_e: np.ndarray  # (np, nT)
+    c_tot: np.ndarray  # (np, nT)
+
+
+def _cache(key: dict) -> Path:
+    base = os.environ.get("VCAL_CACHE_DIR") or os.path.join(os.environ.get("XDG_CACHE_HOME", str(Path.home() / ".cache")), "vcal")
+    d = Path(base) / "nox"
+    d.mkdir(parents=True, exist_ok=True)
+    return d / ("no-" + hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16] + ".npz")
+
+
+def build_no_tables(phi: float = 1.0, fuel_CHO: tuple[float, float, float] = (8.0, 18.0, 0.0)) -> NoTables:
+    """Tabulate R1..R6 and [NO]_e from gri30 (cached on disk)."""
+    import cantera as ct
+
+    key = {"v": _VERSION, "phi": phi, "fuel": fuel_CHO, "ct": ct.__version__, "T": T_GRID_K.tolist(),
+           "p": P_GRID_PA.tolist()}
+    path = _cache(key)
+    if path.exists():
+        d = np.load(path)
+        return NoTables(phi, d["logp"], float(d["T0"]), float(d["dT"]), d["R"], d["no_e"], d["c"])
+    gas = ct.Solution("gri30.yaml")
+    eqs = [r.equation for r in gas.reactions()]
+    idx = [eqs.index(e) for e in REACTIONS]
+    X0 = products_composition(phi, *fuel_CHO)
+    R = np.zeros((6, P_GRID_PA.size, T_GRID_K.size))
+    no_e = np.zeros((P_GRID_PA.size, T_GRID_K.size))
+    c = np.zeros_like(no_e)
+    for b, p in enumerate(P_GRID_PA):
+        for a, T in enumerate(T_GRID_K):
+            gas.TPX = T, p, X0
+            gas.equilibrate("TP")
+            rop = gas.forward_rates_of_progress
+            R[:, b, a] = rop[idx]
+            no_e[b, a] = gas.concentrations[gas.species_index("NO")]
+            c[b, a] = gas.density_mole
+    tables = NoTables(phi, np.log(P_GRID_PA), float(T_GRID_K[0]), float(T_GRID_K[1] - T_GRID_K[0]), R, no_e, c)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, logp=tables.logp, T0=tables.T0, dT=tables.dT, R=R, no_e=no_e, c=c)
+    os.replace(tmp, path)
+    return tables
+
+
+@njit(cache=True)
+def _bilinear(tab, logp_grid, T0, dT, T, p):
+    lp = np.log(p)
+    n = logp_grid.shape[0]
+    if lp <= logp_grid[0]:
+        j, wp = 0, 0.0
+    elif lp >= logp_grid[n - 1]:
+        j, wp = n - 2, 1.0
+    else:
+        j = 0
+        while logp_grid[j + 1] < lp:
+            j += 1
+        wp = (lp - logp_grid[j]) / (logp_grid[j + 1] - logp_grid[j])
+    x = (T - T0) / dT
+    m = tab.shape[1]
+    if x <= 0.0:
+        i, wt = 0, 0.0
+    elif x >= m - 1:
+        i, wt = m - 2, 1.0
+    else:
+        i = int(x)
+        wt = x - i
+    a = (1 - wt) * tab[j, i] + wt * tab[j, i + 1]
+    b = (1 - wt) * tab[j + 1, i] + wt * tab[j + 1, i + 1]
+    return (1 - wp) * a + wp * b
+
+
+@njit(cache=True)
+def no_rate_per_mol(R, no_e, c_tot, logp, T0, dT, T, p, x_no):
+    """d x_NO / dt [1/s] for the NO mole fraction x_no of the burned gas at (T, p)."""
+    if T < T0:
+        return 0.0
+    c = _bilinear(c_tot, logp, T0, dT, T, p)
+    ne = _bilinear(no_e, logp, T0, dT, T, p)
+    R1 = _bilinear(R[0], logp, T0, dT, T, p)
+    R2 = _bilinear(R[1], logp, T0, dT, T, p)
+    R3 = _bilinear(R[2], logp, T0, dT, T, p)
+    R4 = _bilinear(R[3], logp, T0, dT, T, p)
+    R5 = _bilinear(R[4], logp, T0, dT, T, p)
+    R6 = _bilinear(R[5], logp, T0, dT, T, p)
+    beta = x_no * c / max(ne, 1e-300)
+    w = 2.0 * R1 * (1.0 - beta * beta) / (1.0 + beta * R1 / max(R2 + R3, 1e-300))
+    w += 2.0 * R4 * (1.0 - beta * beta) / (1.0 + R4 / max(R5 + R6, 1e-300))
+    return w / c
+
+
+@njit(cache=True)
+def integrate_no(R, no_e, c_tot, logp, T0, dT, t_s, T_K, p_Pa, x0):
+    """NO mole fraction along a (t, T, p) trajectory of a burned-gas parcel (implicit in beta)."""
+    x = x0
+    out = np.empty(t_s.shape[0])
+    out[0] = x
+    for k in range(1, t_s.shape[0]):
+        h = t_s[k] - t_s[k - 1]
+        nsub = 20
+        dt = h / nsub
+        for s in range(nsub):
+            w = (s + 0.5) / nsub
+            T = T_K[k - 1] + w * (T_K[k] - T_K[k - 1])
+            p = p_Pa[k - 1] + w * (p_Pa[k] - p_Pa[k - 1])
+            # Heun step (the rate is smooth in x; fine sub-steps keep it accurate near equilibrium)
+            r1 = no_rate_per_mol(R, no_e, c_tot, logp, T0, dT, T, p, x)
+            r2 = no_rate_per_mol(R, no_e, c_tot, logp, T0, dT, T, p, x + dt * r1)
+            x = max(x + 0.5 * dt * (r1 + r2), 0.0)
+        out[k] = x
+    return out
+
+
+def gri30_reference_no(t_s, T_K, p_Pa, phi: float = 1.0, fuel_CHO=(8.0, 18.0, 0.0)) -> np.ndarray:
+    """Full GRI-Mech 3.0 kinetics along a prescribed (t, T, p) trajectory: NO mole fraction.
+
+    Start: burned gas in equilibrium at the first state with its N-containing minor species
+    (NO, NO2, N2O, N, NH, NNH, HNO) moved to N2; the composition then evolves by kinetics
+    while T and p follow the trajectory (operator splitting per interval).
+    """
+    import cantera as ct
+
+    gas = ct.Solution("gri30.yaml")
+    gas.TPX = T_K[0], p_Pa[0], products_composition(phi, *fuel_CHO)
+    gas.equilibrate("TP")
+    X = gas.X.copy()
+    n2 = gas.species_index("N2")
+    for sp, n_atoms in (("NO", 1), ("NO2", 1), ("N2O", 2), ("N", 1), ("NH", 1), ("NNH", 2), ("HNO", 1)):
+        k = gas.species_index(sp)
+        X[n2] += 0.5 * n_atoms * X[k]
+        X[k] = 0.0
+    gas.TPX = T_K[0], p_Pa[0], X
+    out = np.empty(len(t_s))
+    out[0] = 0.0
+    i_no = gas.species_index("NO")
+    for k in range(1, len(t_s)):
+        gas.TP = T_K[k], p_Pa[k]
+        r = ct.IdealGasConstPressureReactor(gas, energy="off", clone=False)
+        net = ct.ReactorNet([r])
+        net.advance(t_s[k] - t_s[k - 1])
+        gas.TPY = T_K[k], p_Pa[k], r.phase.Y
+        out[k] = gas.X[i_no]
+    return out
