@@ -65,6 +65,18 @@ class NoTables:
     no_e: np.ndarray  # (np, nT)
     c_tot: np.ndarray  # (np, nT)
 
+    @property
+    def log_R(self) -> np.ndarray:
+        return np.log(np.maximum(self.R, 1e-300))
+
+    @property
+    def log_no_e(self) -> np.ndarray:
+        return np.log(np.maximum(self.no_e, 1e-300))
+
+    @property
+    def log_c(self) -> np.ndarray:
+        return np.log(self.c_tot)
+
 
 def _cache(key: dict) -> Path:
     base = os.environ.get("VCAL_CACHE_DIR") or os.path.join(os.environ.get("XDG_CACHE_HOME", str(Path.home() / ".cache")), "vcal")
@@ -133,18 +145,28 @@ def _bilinear(tab, logp_grid, T0, dT, T, p):
 
 
 @njit(cache=True)
+def _log_bilinear(tab, logp_grid, T0, dT, T, p):
+    """Bilinear in (ln p, T) of ln(tab): rates and concentrations vary as powers of p and
+    exponentially in T, so their logarithms interpolate without bias."""
+    return np.exp(_bilinear(np.log(np.maximum(tab, 1e-300)), logp_grid, T0, dT, T, p))
+
+
+@njit(cache=True)
 def no_rate_per_mol(R, no_e, c_tot, logp, T0, dT, T, p, x_no):
-    """d x_NO / dt [1/s] for the NO mole fraction x_no of the burned gas at (T, p)."""
+    """d x_NO / dt [1/s] for the NO mole fraction x_no of the burned gas at (T, p).
+
+    R, no_e, c_tot are the natural logarithms of the tabulated quantities (NoTables.log_*).
+    """
     if T < T0:
         return 0.0
-    c = _bilinear(c_tot, logp, T0, dT, T, p)
-    ne = _bilinear(no_e, logp, T0, dT, T, p)
-    R1 = _bilinear(R[0], logp, T0, dT, T, p)
-    R2 = _bilinear(R[1], logp, T0, dT, T, p)
-    R3 = _bilinear(R[2], logp, T0, dT, T, p)
-    R4 = _bilinear(R[3], logp, T0, dT, T, p)
-    R5 = _bilinear(R[4], logp, T0, dT, T, p)
-    R6 = _bilinear(R[5], logp, T0, dT, T, p)
+    c = np.exp(_bilinear(c_tot, logp, T0, dT, T, p))
+    ne = np.exp(_bilinear(no_e, logp, T0, dT, T, p))
+    R1 = np.exp(_bilinear(R[0], logp, T0, dT, T, p))
+    R2 = np.exp(_bilinear(R[1], logp, T0, dT, T, p))
+    R3 = np.exp(_bilinear(R[2], logp, T0, dT, T, p))
+    R4 = np.exp(_bilinear(R[3], logp, T0, dT, T, p))
+    R5 = np.exp(_bilinear(R[4], logp, T0, dT, T, p))
+    R6 = np.exp(_bilinear(R[5], logp, T0, dT, T, p))
     beta = x_no * c / max(ne, 1e-300)
     w = 2.0 * R1 * (1.0 - beta * beta) / (1.0 + beta * R1 / max(R2 + R3, 1e-300))
     w += 2.0 * R4 * (1.0 - beta * beta) / (1.0 + R4 / max(R5 + R6, 1e-300))
@@ -153,7 +175,8 @@ def no_rate_per_mol(R, no_e, c_tot, logp, T0, dT, T, p, x_no):
 
 @njit(cache=True)
 def integrate_no(R, no_e, c_tot, logp, T0, dT, t_s, T_K, p_Pa, x0):
-    """NO mole fraction along a (t, T, p) trajectory of a burned-gas parcel (implicit in beta)."""
+    """NO mole fraction along a (t, T, p) trajectory of a burned-gas parcel; the tables are
+    passed as logarithms (NoTables.log_R, log_no_e, log_c)."""
     x = x0
     out = np.empty(t_s.shape[0])
     out[0] = x

@@ -15,7 +15,7 @@ def tables():
 
 
 def _fast(tb, t, T, p):
-    return integrate_no(tb.R, tb.no_e, tb.c_tot, tb.logp, tb.T0, tb.dT, t, T, p, 0.0)
+    return integrate_no(tb.log_R, tb.log_no_e, tb.log_c, tb.logp, tb.T0, tb.dT, t, T, p, 0.0)
 
 
 def test_products_mixture_has_the_fuel_air_elements():
@@ -39,12 +39,12 @@ def test_constant_burned_gas_matches_gri30_within_10_percent(tables):
 
 def test_no_approaches_equilibrium_and_stays_there(tables):
     """Long at 2600 K / 40 bar the NO mole fraction settles at [NO]_e / c."""
-    from engine_sim.emissions.nox_kinetics import _bilinear
+    from engine_sim.emissions.nox_kinetics import _log_bilinear
 
     t = np.linspace(0.0, 0.05, 51)
     T = np.full_like(t, 2600.0)
     p = np.full_like(t, 40e5)
     x = _fast(tables, t, T, p)
-    x_e = _bilinear(tables.no_e, tables.logp, tables.T0, tables.dT, 2600.0, 40e5) / \
-        _bilinear(tables.c_tot, tables.logp, tables.T0, tables.dT, 2600.0, 40e5)
+    x_e = _log_bilinear(tables.no_e, tables.logp, tables.T0, tables.dT, 2600.0, 40e5) / \
+        _log_bilinear(tables.c_tot, tables.logp, tables.T0, tables.dT, 2600.0, 40e5)
     assert x[-1] == pytest.approx(x_e, rel=1e-3)
