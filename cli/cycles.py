@@ -159,8 +159,9 @@ def _write_schedule(res, output: Path) -> None:
         return
     import h5py
 
-    tmp = output.with_name(output.name + ".tmp")
-    with h5py.File(tmp, "w") as f:
+    from engine_sim.atomic import atomic_path
+
+    with atomic_path(output) as tmp, h5py.File(tmp, "w") as f:
         f.attrs["source"] = c.source
         f.attrs["wltc_class"] = res.wltc_class
         f.attrs["f_dsc"] = res.f_dsc
@@ -169,7 +170,6 @@ def _write_schedule(res, output: Path) -> None:
                                  ("clutch_disengaged", s.clutch_disengaged, "1"),
                                  ("clutch_undefined", s.clutch_undefined, "1")):
             f.create_dataset(name, data=data).attrs["units"] = unit
-    tmp.replace(output)
 
 
 @app.command("random")

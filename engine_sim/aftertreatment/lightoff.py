@@ -6,13 +6,12 @@ inlet temperature, T50 per species; variants fresh/aged (3.7.3) and loadings (3.
 from __future__ import annotations
 
 import datetime as _dt
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from engine_sim.atomic import atomic_path
 from engine_sim.results.h5 import write_datasets
 
 from .chemistry import I_C3H6, I_C3H8, I_CO, I_NO, MOLAR_MASS_KG_MOL
@@ -111,40 +110,32 @@ def write_lightoff_h5(path: str | Path, curves: dict[str, LightoffCurve], spec: 
     from .chemistry import SPECIES
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = "vcal catalyst light-off"
-            f.attrs["catalyst"] = spec.name
-            f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-            f.attrs["model"] = ("twc: 1D plug flow (thesis eqs 3.83-3.85), washcoat effectiveness factor "
-                                "(3.86-3.91), Voltz et al. 1973 / Koltsakis et al. 1997 global kinetics, "
-                                "F_CatGeo aging (3.93-3.94), loading factor (3.95)")
-            f.create_dataset("config_yaml", data=config_yaml)
-            f.create_dataset("species", data=np.array(SPECIES, dtype="S"))
-            for name, c in curves.items():
-                g = f.create_group(name)
-                g.attrs["F_CatGeo_brick1"] = c.F_CatGeo
-                g.attrs["loading_factor"] = c.loading_factor
-                for p, v in c.t50_K.items():
-                    g.attrs[f"T50_{p}_K"] = v
-                for el, v in c.element_balance.items():
-                    g.attrs[f"element_balance_{el}"] = v
-                write_datasets(g, (
-                    ("time_s", c.t_s, "s", "time since the ramp start"),
-                    ("T_inlet_K", c.T_inlet_K, "K", "inlet gas temperature"),
-                    ("T_catalyst_K", c.T_catalyst_K, "K", "mean wall temperature (heat-capacity weighted)"),
-                    ("conversion_CO", c.conversion[:, 0], "1", "CO conversion, eq 3.92"),
-                    ("conversion_HC", c.conversion[:, 1], "1", "HC (C1) conversion, eq 3.92"),
-                    ("conversion_NOx", c.conversion[:, 2], "1", "NOx conversion, eq 3.92"),
-                    ("x_in", c.x_in, "1", "feed mole fractions in the order of /species"),
-                ))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["format"] = "vcal catalyst light-off"
+        f.attrs["catalyst"] = spec.name
+        f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        f.attrs["model"] = ("twc: 1D plug flow (thesis eqs 3.83-3.85), washcoat effectiveness factor "
+                            "(3.86-3.91), Voltz et al. 1973 / Koltsakis et al. 1997 global kinetics, "
+                            "F_CatGeo aging (3.93-3.94), loading factor (3.95)")
+        f.create_dataset("config_yaml", data=config_yaml)
+        f.create_dataset("species", data=np.array(SPECIES, dtype="S"))
+        for name, c in curves.items():
+            g = f.create_group(name)
+            g.attrs["F_CatGeo_brick1"] = c.F_CatGeo
+            g.attrs["loading_factor"] = c.loading_factor
+            for p, v in c.t50_K.items():
+                g.attrs[f"T50_{p}_K"] = v
+            for el, v in c.element_balance.items():
+                g.attrs[f"element_balance_{el}"] = v
+            write_datasets(g, (
+                ("time_s", c.t_s, "s", "time since the ramp start"),
+                ("T_inlet_K", c.T_inlet_K, "K", "inlet gas temperature"),
+                ("T_catalyst_K", c.T_catalyst_K, "K", "mean wall temperature (heat-capacity weighted)"),
+                ("conversion_CO", c.conversion[:, 0], "1", "CO conversion, eq 3.92"),
+                ("conversion_HC", c.conversion[:, 1], "1", "HC (C1) conversion, eq 3.92"),
+                ("conversion_NOx", c.conversion[:, 2], "1", "NOx conversion, eq 3.92"),
+                ("x_in", c.x_in, "1", "feed mole fractions in the order of /species"),
+            ))
     return path
 
 

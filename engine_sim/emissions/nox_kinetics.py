@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from engine_sim.atomic import atomic_path
+
 T_GRID_K = np.arange(1500.0, 3200.0 + 1.0, 25.0)
 P_GRID_PA = np.array([2e5, 5e5, 10e5, 20e5, 40e5, 80e5, 150e5])
 #: equations of the six reactions, looked up by text in gri30 (robust to numbering)
@@ -111,9 +113,8 @@ def build_no_tables(phi: float = 1.0, fuel_CHO: tuple[float, float, float] = (8.
             no_e[b, a] = gas.concentrations[gas.species_index("NO")]
             c[b, a] = gas.density_mole
     tables = NoTables(phi, np.log(P_GRID_PA), float(T_GRID_K[0]), float(T_GRID_K[1] - T_GRID_K[0]), R, no_e, c)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-    np.savez(tmp, logp=tables.logp, T0=tables.T0, dT=tables.dT, R=R, no_e=no_e, c=c)
-    os.replace(tmp, path)
+    with atomic_path(path, suffix=".tmp.npz") as tmp:
+        np.savez(tmp, logp=tables.logp, T0=tables.T0, dT=tables.dT, R=R, no_e=no_e, c=c)
     return tables
 
 

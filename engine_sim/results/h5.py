@@ -18,9 +18,7 @@ so an earlier result is never half-overwritten.
 from __future__ import annotations
 
 import datetime as _dt
-import os
 import platform
-import tempfile
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -29,6 +27,8 @@ from typing import Mapping
 import h5py
 import numpy as np
 import yaml
+
+from engine_sim.atomic import atomic_path
 
 SCHEMA_VERSION = "1.0"
 
@@ -75,37 +75,29 @@ def write_results(
 ) -> Path:
     """Write a results file atomically (temporary file + rename). Returns the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["schema_version"] = SCHEMA_VERSION
-            f.attrs["format"] = "vcal results"
-            meta = f.create_group("meta")
-            meta.attrs["status"] = status
-            meta.attrs["reason"] = reason
-            meta.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-            meta.attrs["vcal_version"] = _version("vcal")
-            meta.attrs["python"] = platform.python_version()
-            meta.attrs["numpy"] = np.__version__
-            meta.attrs["h5py"] = h5py.__version__
-            for k, v in (attrs or {}).items():
-                meta.attrs[k] = v
-            meta.create_dataset("config_yaml", data=config_yaml)
-            meta.create_dataset("models", data=yaml.safe_dump(dict(models), sort_keys=True))
-            meta.create_dataset("input_hashes", data=yaml.safe_dump(dict(input_hashes), sort_keys=True))
-            write_datasets(f.create_group("timeseries"),
-                           ((n, v, u, d) for n, (v, u, d) in timeseries.items()), compression_level)
-            write_datasets(f.create_group("cycles"),
-                           ((n, v, u, d) for n, (v, u, d) in (cycles or {}).items()), compression_level)
-            write_datasets(f.create_group("crank"),
-                           ((n, v, u, d) for n, (v, u, d) in (crank or {}).items()), compression_level)
-            write_datasets(f.create_group("summary"), ((n, v, u, d) for n, (v, u, d) in summary.items()))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["format"] = "vcal results"
+        meta = f.create_group("meta")
+        meta.attrs["status"] = status
+        meta.attrs["reason"] = reason
+        meta.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        meta.attrs["vcal_version"] = _version("vcal")
+        meta.attrs["python"] = platform.python_version()
+        meta.attrs["numpy"] = np.__version__
+        meta.attrs["h5py"] = h5py.__version__
+        for k, v in (attrs or {}).items():
+            meta.attrs[k] = v
+        meta.create_dataset("config_yaml", data=config_yaml)
+        meta.create_dataset("models", data=yaml.safe_dump(dict(models), sort_keys=True))
+        meta.create_dataset("input_hashes", data=yaml.safe_dump(dict(input_hashes), sort_keys=True))
+        write_datasets(f.create_group("timeseries"),
+                       ((n, v, u, d) for n, (v, u, d) in timeseries.items()), compression_level)
+        write_datasets(f.create_group("cycles"),
+                       ((n, v, u, d) for n, (v, u, d) in (cycles or {}).items()), compression_level)
+        write_datasets(f.create_group("crank"),
+                       ((n, v, u, d) for n, (v, u, d) in (crank or {}).items()), compression_level)
+        write_datasets(f.create_group("summary"), ((n, v, u, d) for n, (v, u, d) in summary.items()))
     return path
 
 

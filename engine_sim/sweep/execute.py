@@ -25,13 +25,14 @@ from __future__ import annotations
 
 import logging
 import os
-import tempfile
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
+
+from engine_sim.atomic import atomic_path
 
 from .study import Study
 from .table import write_study_table
@@ -117,14 +118,8 @@ def connect(scheduler: str | None = None, workers: int | None = None,
 
 def _store(path: Path, data: bytes) -> None:
     """Write a returned results file atomically."""
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
 
 
 def run_study(

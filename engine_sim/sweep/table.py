@@ -24,14 +24,14 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from engine_sim.atomic import atomic_path
 
 from .study import Study
 
@@ -58,14 +58,8 @@ def _column(values: list[Any]) -> np.ndarray:
 
 
 def _atomic(path: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        write(str(tmp))
 
 
 def write_study_table(outdir: str | Path, study: Study, records: dict[str, dict]) -> tuple[Path, Path]:

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from engine_sim.atomic import atomic_path
+
 from .bench import PointResult, run_point, solve_torque
 from .engine import Actuators, CrankAngleEngine
 
@@ -90,8 +92,7 @@ def write_sweep_h5(result: SweepResult, path: str | Path, engine_file: str) -> P
              "residual_gas_fraction": "1", "T_exhaust_K": "K", "p_boost_bar": "bar", "p_manifold_bar": "bar",
              "p_exhaust_bar": "bar", "turbo_speed_rpm": "1/min", "air_flow_kg_h": "kg/h", "fuel_mg": "mg",
              "trapped_air_mg": "mg", "p_max_bar": "bar"}
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with h5py.File(tmp, "w") as f:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         f.attrs["format"] = "vcal engine sweep"
         f.attrs["schema_version"] = SCHEMA_VERSION
         f.attrs["engine_file"] = engine_file
@@ -107,7 +108,6 @@ def write_sweep_h5(result: SweepResult, path: str | Path, engine_file: str) -> P
         act = f.create_group("actuators")
         for name in ("lift_mm", "throttle", "wastegate", "spark_deg_btdc"):
             act.create_dataset(name, data=np.array([[p.actuators[name] for p in row] for row in result.points]))
-    tmp.replace(path)
     return path
 
 

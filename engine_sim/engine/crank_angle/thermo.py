@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from engine_sim.atomic import atomic_path
+
 R_UNIVERSAL = 8.314462618  # [J/(mol K)], CODATA 2018
 AIR_X = {"O2": 0.2095, "N2": 0.7808, "Ar": 0.0093}
 PRODUCT_SPECIES = ("CO2", "H2O", "CO", "H2", "O2", "N2", "Ar", "OH", "H", "O", "NO", "N", "NO2", "N2O", "HO2")
@@ -103,12 +105,11 @@ def build_tables(fuel_species: str = "C8H18,isooctane") -> ThermoTables:
         except (OSError, KeyError, ValueError):
             path.unlink(missing_ok=True)
     tables = _compute_tables(fuel_species)
-    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-    np.savez(tmp, T0=tables.T0_K, dT=tables.dT_K, u_air=tables.u_air, u_fuel=tables.u_fuel, R_air=tables.R_air,
-             R_fuel=tables.R_fuel, logp=tables.logp_grid, phi=tables.phi_grid, u_prod=tables.u_prod,
-             R_prod=tables.R_prod, afr=tables.afr_stoich, lhv=tables.lhv_J_per_kg, C=tables.fuel_C,
-             H=tables.fuel_H, O=tables.fuel_O)
-    os.replace(tmp, path)
+    with atomic_path(path, suffix=".tmp.npz") as tmp:
+        np.savez(tmp, T0=tables.T0_K, dT=tables.dT_K, u_air=tables.u_air, u_fuel=tables.u_fuel, R_air=tables.R_air,
+                 R_fuel=tables.R_fuel, logp=tables.logp_grid, phi=tables.phi_grid, u_prod=tables.u_prod,
+                 R_prod=tables.R_prod, afr=tables.afr_stoich, lhv=tables.lhv_J_per_kg, C=tables.fuel_C,
+                 H=tables.fuel_H, O=tables.fuel_O)
     return tables
 
 
