@@ -12,13 +12,11 @@ from pathlib import Path
 from typing import Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from engine_sim.params_base import StrictModel as _Strict
 
 from .chemistry import REACTIONS
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class BrickSpec(_Strict):

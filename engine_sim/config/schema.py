@@ -17,13 +17,10 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from engine_sim import registry
+from engine_sim.params_base import StrictModel as _Strict
 
 from .errors import ConfigError
 from .loader import SourceMap, format_validation_error, load_config_tree
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class BoundaryConditions(_Strict):

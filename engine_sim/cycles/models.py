@@ -8,17 +8,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from engine_sim.params_base import StrictModel as _Strict
 from engine_sim.registry import register
 
 from .csv_profile import load_csv_profile
 from .cycle import DrivingCycle
 from .regulation import nedc, wltc
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class NedcParams(_Strict):

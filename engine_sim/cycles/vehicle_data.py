@@ -12,20 +12,27 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
+
+from engine_sim.params_base import StrictModel as _Strict
 
 from .cycle import KMH_PER_MPS, DrivingCycle
 from .gtr15_class import (
-    F_DSC_MIN, cap_speed_trace, cycle_distance_m, downscale_trace, downscaling_factor,
-    power_to_mass_ratio_W_per_kg, required_power_max_kW, wltc_class)
+    F_DSC_MIN,
+    cap_speed_trace,
+    cycle_distance_m,
+    downscale_trace,
+    downscaling_factor,
+    power_to_mass_ratio_W_per_kg,
+    required_power_max_kW,
+    wltc_class,
+)
 from .gtr15_gears import Gtr15Inputs, Gtr15Schedule, gtr15_gears
 from .regulation import wltc
 
 __all__ = ["Gtr15VehicleData", "WltcSchedule", "load_gtr15_vehicle", "wltc_gear_schedule"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class RoadLoadCoefficients(_Strict):

@@ -29,16 +29,15 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from engine_sim.maps import CurveSpec, interp1_clamped
+from engine_sim.params_base import StrictModel as _Strict
 from engine_sim.registry import register
 
 RPM = 30.0 / math.pi  # rad/s -> 1/min
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class ShiftRuleParams(_Strict):

@@ -17,14 +17,11 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from engine_sim.maps import MapSpec, interp2_clamped
+from engine_sim.params_base import StrictModel as _Strict
 from engine_sim.registry import register
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class IdleParams(_Strict):

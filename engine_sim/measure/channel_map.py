@@ -22,7 +22,9 @@ from typing import Literal
 
 import pydantic
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
+
+from engine_sim.params_base import StrictModel as _Strict
 
 from .measurement import MeasurementError
 
@@ -30,8 +32,6 @@ from .measurement import MeasurementError
 DISCRETE_SIGNALS = frozenset({"gear", "fuel_cut", "clutch_locked", "tire_grip"})
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class TimeSpec(_Strict):

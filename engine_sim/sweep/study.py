@@ -40,9 +40,15 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
-from engine_sim.config import ConfigError, SourceMap, format_validation_error, load_config_tree
+from engine_sim.config import (
+    ConfigError,
+    SourceMap,
+    format_validation_error,
+    load_config_tree,
+)
+from engine_sim.params_base import StrictModel as _Strict
 
 from . import design as doe
 
@@ -52,8 +58,6 @@ __all__ = ["StudyFile", "Study", "DesignPoint", "Factor", "load_study", "variant
 _LIST_NAMES_MAX = 24
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class StudySection(_Strict):

@@ -7,11 +7,9 @@ from pathlib import Path
 
 import pydantic
 import yaml
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+from engine_sim.params_base import StrictModel as _Strict
 
 
 class SignalLimits(_Strict):

@@ -11,17 +11,14 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from engine_sim.maps import CurveSpec, interp1_clamped
+from engine_sim.params_base import StrictModel as _Strict
 from engine_sim.registry import register
 from engine_sim.vehicle import driveline as dl
 from engine_sim.vehicle.resistances import G_MPS2, air_density_kg_m3
 from engine_sim.vehicle.tire import longitudinal_slip, slip_for_force
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
 
 class WheelParams(_Strict):

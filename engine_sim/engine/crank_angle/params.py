@@ -5,13 +5,10 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from engine_sim.maps import CurveSpec, MapSpec
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+from engine_sim.params_base import StrictModel as _Strict
 
 
 class GeometryParams(_Strict):
