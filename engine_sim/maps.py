@@ -114,8 +114,12 @@ class CurveSpec(BaseModel):
             )
         return self
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, values) as float64 arrays, the arguments of :func:`interp1_clamped`."""
+        return np.asarray(self.x, dtype=np.float64), np.asarray(self.values, dtype=np.float64)
+
     def build(self) -> "Curve":
-        return Curve(np.asarray(self.x, dtype=np.float64), np.asarray(self.values, dtype=np.float64))
+        return Curve(*self.arrays())
 
 
 class MapSpec(BaseModel):
@@ -141,12 +145,13 @@ class MapSpec(BaseModel):
                 )
         return self
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, y, values) as float64 arrays, the arguments of :func:`interp2_clamped`."""
+        return (np.asarray(self.x, dtype=np.float64), np.asarray(self.y, dtype=np.float64),
+                np.asarray(self.values, dtype=np.float64))
+
     def build(self) -> "Map2D":
-        return Map2D(
-            np.asarray(self.x, dtype=np.float64),
-            np.asarray(self.y, dtype=np.float64),
-            np.asarray(self.values, dtype=np.float64),
-        )
+        return Map2D(*self.arrays())
 
 
 @dataclass(frozen=True)

@@ -105,11 +105,10 @@ class PiDriver:
         if gear_schedule is not None:  # computed schedule (gears: gtr15), held per second
             self._ct_list, self._cg = list(gear_schedule[0]), list(gear_schedule[1])
         self.n_gears = vehicle.n_gears
-        self._cl_x = np.asarray(params.clutch_vs_engine_speed.x, float)
-        self._cl_y = np.asarray(params.clutch_vs_engine_speed.values, float)
+        self._cl_x, self._cl_y = params.clutch_vs_engine_speed.arrays()
         if params.shift_rule is not None:
-            self._up = (np.asarray(params.shift_rule.upshift_rpm.x, float), np.asarray(params.shift_rule.upshift_rpm.values, float))
-            self._dn = (np.asarray(params.shift_rule.downshift_rpm.x, float), np.asarray(params.shift_rule.downshift_rpm.values, float))
+            self._up = params.shift_rule.upshift_rpm.arrays()
+            self._dn = params.shift_rule.downshift_rpm.arrays()
         self.integ = 0.0
         self.accel = 0.0
         self.brake = 0.0

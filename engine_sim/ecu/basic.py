@@ -16,7 +16,6 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
 from pydantic import Field, model_validator
 
 from engine_sim.maps import MapSpec, interp2_clamped
@@ -108,17 +107,14 @@ class BasicEcu:
             self.reads = self.reads + self.AIR_PATH_READS
             self.writes = self.writes + self.AIR_PATH_WRITES
             lm, sm = ap.load_command, ap.spark_deg_btdc
-            self._lx, self._ly, self._lz = (np.asarray(lm.x, float), np.asarray(lm.y, float), np.asarray(lm.values, float))
-            self._sx, self._sy, self._sz = (np.asarray(sm.x, float), np.asarray(sm.y, float), np.asarray(sm.values, float))
+            self._lx, self._ly, self._lz = lm.arrays()
+            self._sx, self._sy, self._sz = sm.arrays()
             cm = ap.charge_air_mg
-            self._cx, self._cy, self._cz = (np.asarray(cm.x, float), np.asarray(cm.y, float), np.asarray(cm.values, float))
+            self._cx, self._cy, self._cz = cm.arrays()
         self.lambda_correction = 0.0
         self.load_integrator = 0.0
         self.load_command = 0.0
-        pm = params.pedal_map
-        self._px = np.asarray(pm.x, float)
-        self._py = np.asarray(pm.y, float)
-        self._pz = np.asarray(pm.values, float)
+        self._px, self._py, self._pz = params.pedal_map.arrays()
         self.idle_integrator_Nm = 0.0
         self.cut_timer_s = 0.0
         self.fuel_cut = False

@@ -125,8 +125,7 @@ class LongitudinalVehicle:
         self.ratios = np.concatenate(([0.0], np.asarray(P.gearbox.ratios) * P.final_drive.ratio))
         self.eta = np.concatenate(([1.0], np.asarray(P.gearbox.efficiencies) * P.final_drive.efficiency))
         self.J_gear = np.concatenate(([P.gearbox.neutral_inertia_kg_m2], np.asarray(P.gearbox.input_inertias_kg_m2)))
-        cap = P.clutch.capacity_vs_pedal.build()
-        self._cap_x, self._cap_y = cap.x, cap.values
+        self._cap_x, self._cap_y = P.clutch.capacity_vs_pedal.arrays()
         self.p = np.zeros(dl.N_PARAM)
         self.p[dl.PA_J_E] = engine_inertia_kg_m2
         self.p[dl.PA_J_S] = P.damper.secondary_inertia_kg_m2

@@ -56,9 +56,9 @@ class CrankAngleEngine:
             raise ValueError("valves: cd_forward and cd_reverse must share their l/D axis")
         fr = params.friction
         self._fmep_map = None if isinstance(fr, ChenFlynnParams) else (
-            np.asarray(fr.fmep_bar.x, float), np.asarray(fr.fmep_bar.y, float), np.asarray(fr.fmep_bar.values, float))
+            fr.fmep_bar.arrays())
         kn = params.knock.full_load_ca50_deg
-        self.params_knock = (np.asarray(kn.x, float), np.asarray(kn.values, float))
+        self.params_knock = kn.arrays()
         self.phi = 1.0
         self._u_prod, self._R_prod = self.tables.products_at(1.0)
         from .geometry import cylinder_volume_m3

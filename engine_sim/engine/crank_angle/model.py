@@ -78,8 +78,8 @@ class CrankAngleEngineModel:
         self.inertia_kg_m2 = params.inertia_kg_m2
         self.idle_speed_rpm = params.idle_speed_rpm
         r = params.ratings
-        self._fl = (np.asarray(r.full_load_torque_Nm.x, float), np.asarray(r.full_load_torque_Nm.values, float))
-        self._dr = (np.asarray(r.drag_torque_Nm.x, float), np.asarray(r.drag_torque_Nm.values, float))
+        self._fl = r.full_load_torque_Nm.arrays()
+        self._dr = r.drag_torque_Nm.arrays()
         self._step = params.numerics.step_deg
         self._carry_deg = 0.0
         self._buf = np.zeros(2048)
