@@ -91,6 +91,8 @@ injection:
   duration_deg: 40
   fuel_temperature_K: 330
   latent_heat_J_per_kg: 3.0e5     # iso-octane 0.31 MJ/kg at 298 K
+  equivalence_ratio_spread: 0.05  # local phi s.d. at combustion: dry engine-out CO 0.65 %, O2 0.41 % at lambda 1
+                                  # (measured ~0.5-1 % and 0.3-0.6 %, Heywood 1988 fig 4-22)
 friction:
   model: chen_flynn
   A_Pa: 0.35e5                    # levelled to FMEP ~1.1 bar at 2000 1/min, warm (Heywood fig 13.12 band)

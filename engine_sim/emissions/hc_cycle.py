@@ -237,7 +237,7 @@ class HcEngineConstants:
         if tables is None:
             from engine_sim.engine.crank_angle.thermo import build_tables
 
-            tables = build_tables(engine.fuel.species)
+            tables = build_tables(engine.fuel.species, engine.injection.equivalence_ratio_spread)
         G, ht = engine.geometry, engine.heat_transfer
         M_f = hs.R_UNIVERSAL_J_MOLK / tables.R_fuel
         lam = engine.combustion.laminar if isinstance(engine.combustion, EntrainmentParams) else LaminarParams()

@@ -87,6 +87,20 @@ def test_throttled_load_control_pumps_more_than_lift_control(engine):
     assert throttle.bsfc_g_per_kWh > lift.bsfc_g_per_kWh
 
 
+def test_rich_mixture_raises_torque_slightly(engine):
+    """2000 1/min, naturally aspirated full load, spark at MBT: lambda 0.9 gives ~1 % more
+    torque than lambda 1 (peak torque rich of stoichiometric, Heywood 1988 §15.3; Bosch:
+    maximum power at lambda 0.85-0.95) and lambda 0.8 less than 0.9. With a homogeneous
+    charge the thermodynamics alone gain less than the CO and H2 cost; the gain comes from
+    the lean parcels of a nonuniform mixture wasting less O2 and the extra fuel's
+    evaporation cooling."""
+    full = replace(PART, lift_mm=9.9)
+    torque = {lam: point(engine, full, lambda_target=lam, knock_limited=False).torque_Nm for lam in (1.0, 0.9, 0.8)}
+    gain = torque[0.9] / torque[1.0] - 1.0
+    assert 0.003 < gain < 0.03
+    assert torque[0.8] < torque[0.9]
+
+
 def test_cold_oil_lowers_bmep(engine):
     warm = point(engine, T_oil_K=363.15, spark=20.0)
     cold = point(engine, T_oil_K=273.15, spark=20.0)

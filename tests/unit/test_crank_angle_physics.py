@@ -144,6 +144,28 @@ def test_products_tables_order_with_phi(tables):
     assert np.all(u12[:, i] > u1[:, i])
 
 
+def test_mixture_spread_leaves_co_and_h2_unburned_at_lambda_1(tables):
+    """A charge of local phi ~ N(1, 0.05^2): the rich parcels keep CO and H2 (wet, frozen at
+    1800 K: CO 0.56 %, H2 0.18 % against 0.06 %, 0.02 % homogeneous), about 1.8 kJ per mol
+    of products (283 kJ/mol CO, 242 kJ/mol H2) or 2.3 % of the fuel's heating value — left
+    in the exhaust at 300 K. Lean and rich mixtures, whose parcels are all on one side,
+    hardly change."""
+    spread = build_tables("C8H18,isooctane", 0.05)
+    assert spread.phi_spread == 0.05 and tables.phi_spread == 0.0
+    i = int((300.0 - tables.T0_K) / tables.dT_K)
+    fuel_energy = tables.lhv_J_per_kg / (1.0 + tables.afr_stoich)  # per kg of products
+    left = {phi: (spread.products_at(phi)[0][2, i] - tables.products_at(phi)[0][2, i]) / fuel_energy
+            for phi in (0.8, 1.0, 1.3)}
+    assert 0.019 < left[1.0] < 0.027
+    assert abs(left[0.8]) < 1e-3 and abs(left[1.3]) < 2e-3
+    # the elements are the mean mixture's: the parcels' mean phi is the charge's
+    from engine_sim.engine.crank_angle.thermo import spread_parcels
+
+    phi, m = spread_parcels(1.1, 0.05, tables.afr_stoich)
+    air = m / (tables.afr_stoich + phi)
+    assert phi @ air / air.sum() == pytest.approx(1.1, rel=1e-12)
+
+
 def test_douaud_eyzat_delay_by_hand():
     """tau = 17.68 ms (ON/100)^3.402 (p/atm)^-1.7 exp(3800/T): RON 95, 40 atm, 800 K."""
     import math

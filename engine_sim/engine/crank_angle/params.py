@@ -166,6 +166,10 @@ class InjectionParams(_Strict):
     duration_deg: float = Field(gt=1, lt=200)
     fuel_temperature_K: float = Field(gt=250, lt=450)
     latent_heat_J_per_kg: float = Field(gt=0, lt=1e6)
+    equivalence_ratio_spread: float = Field(
+        0.0, ge=0, lt=0.5,
+        description="standard deviation of the local equivalence ratio the charge burns at (mixture "
+                    "nonuniformity; 0: homogeneous)")
 
 
 class OilParams(_Strict):

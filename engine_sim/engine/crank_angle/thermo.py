@@ -11,7 +11,16 @@ the fuel's heat of combustion appears by itself when A + F turns into B:
 - products of a mixture at equivalence ratio phi: chemical equilibrium (``equilibrate
   ('TP')``) at T and p above the freeze temperature, composition frozen at the freeze
   temperature below it (the exhaust composition of SI engines freezes in expansion,
-  Heywood 1988 §4.9).
+  Heywood 1988 §4.9);
+- mixture nonuniformity: a charge of mean equivalence ratio phi burns as parcels whose
+  local phi is normally distributed about it (standard deviation ``phi_spread``: in-cylinder
+  stratification, cycle-to-cycle and cylinder-to-cylinder scatter of the metered fuel),
+  each to its own equilibrium and freeze; the products are their mass-weighted mixture
+  (9-point Gauss-Hermite quadrature). The lean parcels leave O2 unused, the rich ones CO
+  and H2: this is why a real engine's exhaust at lambda 1 holds both (Heywood 1988
+  §4.9.1, fig 4-22: about 0.5-1 % CO and 0.3-0.6 % O2, dry) and why its torque peaks
+  rich of stoichiometric. The elements are those of the mean mixture, so mass and energy
+  balances stay exact.
 
 Tables: T on a uniform grid, products on (phi, log p, T). The compiled look-ups
 interpolate linearly. Tables are cached on disk (keyed by their inputs and the Cantera
@@ -40,7 +49,9 @@ DT_K = 10.0
 P_GRID_PA = np.array([0.3e5, 1.5e5, 6.0e5, 25.0e5, 100.0e5, 300.0e5])
 PHI_GRID = np.array([0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.6])
 T_FREEZE_K = 1800.0
-_TABLE_VERSION = 2
+SPREAD_NODES = 9  # Gauss-Hermite points over the local equivalence ratio
+PHI_LOCAL_MIN = 0.2  # local parcels are clipped here (a spread far wider than the mean)
+_TABLE_VERSION = 3
 
 
 @dataclass(frozen=True)
@@ -63,6 +74,7 @@ class ThermoTables:
     fuel_C: float  # atoms per molecule
     fuel_H: float
     fuel_O: float
+    phi_spread: float = 0.0  # standard deviation of the local equivalence ratio behind u_prod, R_prod
 
     @property
     def T_K(self) -> np.ndarray:
@@ -79,12 +91,17 @@ class ThermoTables:
         return np.ascontiguousarray(u), np.ascontiguousarray(R)
 
 
-def build_tables(fuel_species: str = "C8H18,isooctane") -> ThermoTables:
-    """Tabulate the properties (or load them from the disk cache)."""
+def build_tables(fuel_species: str = "C8H18,isooctane", phi_spread: float = 0.0) -> ThermoTables:
+    """Tabulate the properties (or load them from the disk cache); ``phi_spread``: standard
+    deviation of the local equivalence ratio the products are averaged over (0: a
+    homogeneous charge)."""
     import cantera as ct
 
+    if not 0.0 <= phi_spread < 0.5:
+        raise ValueError(f"phi_spread must lie in [0, 0.5), got {phi_spread}")
     key = json.dumps({"v": _TABLE_VERSION, "fuel": fuel_species, "ct": ct.__version__, "T": [T_MIN_K, T_MAX_K, DT_K],
-                      "p": P_GRID_PA.tolist(), "phi": PHI_GRID.tolist(), "freeze": T_FREEZE_K})
+                      "p": P_GRID_PA.tolist(), "phi": PHI_GRID.tolist(), "freeze": T_FREEZE_K,
+                      "spread": [phi_spread, SPREAD_NODES, PHI_LOCAL_MIN]})
     h = hashlib.sha256(key.encode()).hexdigest()[:16]
     path = cache_dir("thermo") / f"tables-{h}.npz"
     if path.exists():
@@ -93,10 +110,10 @@ def build_tables(fuel_species: str = "C8H18,isooctane") -> ThermoTables:
             return ThermoTables(fuel_species, float(d["T0"]), float(d["dT"]), d["u_air"], d["u_fuel"],
                                 float(d["R_air"]), float(d["R_fuel"]), d["logp"], d["phi"], d["u_prod"],
                                 d["R_prod"], float(d["afr"]), float(d["lhv"]), float(d["C"]), float(d["H"]),
-                                float(d["O"]))
+                                float(d["O"]), phi_spread)
         except (OSError, KeyError, ValueError):
             path.unlink(missing_ok=True)
-    tables = _compute_tables(fuel_species)
+    tables = _compute_tables(fuel_species, phi_spread)
     with atomic_path(path, suffix=".tmp.npz") as tmp:
         np.savez(tmp, T0=tables.T0_K, dT=tables.dT_K, u_air=tables.u_air, u_fuel=tables.u_fuel, R_air=tables.R_air,
                  R_fuel=tables.R_fuel, logp=tables.logp_grid, phi=tables.phi_grid, u_prod=tables.u_prod,
@@ -105,7 +122,26 @@ def build_tables(fuel_species: str = "C8H18,isooctane") -> ThermoTables:
     return tables
 
 
-def _compute_tables(fuel_species: str) -> ThermoTables:
+def spread_parcels(phi_mean: float, phi_spread: float, afr_stoich: float) -> tuple[np.ndarray, np.ndarray]:
+    """Local equivalence ratios and product mass shares of a nonuniform charge.
+
+    Parcels of equal air mass whose fuel follows phi ~ N(phi_mean, phi_spread^2), on the
+    Gauss-Hermite points; a parcel's products weigh in with its mass, air + fuel
+    (proportional to afr_stoich + phi). Their mean phi is phi_mean (clipping aside).
+
+    >>> phi, m = spread_parcels(1.0, 0.05, 14.7)
+    >>> round(float(phi @ (m / (14.7 + phi)) / (m / (14.7 + phi)).sum()), 12), round(float(m.sum()), 12)
+    (1.0, 1.0)
+    """
+    if phi_spread <= 0.0:
+        return np.array([phi_mean]), np.array([1.0])
+    x, w = np.polynomial.hermite_e.hermegauss(SPREAD_NODES)
+    phi = np.maximum(phi_mean + phi_spread * x, PHI_LOCAL_MIN)
+    m = w * (afr_stoich + phi)
+    return phi, m / m.sum()
+
+
+def _compute_tables(fuel_species: str, phi_spread: float = 0.0) -> ThermoTables:
     import cantera as ct
 
     lib = {s.name: s for s in ct.Species.list_from_file("nasa_gas.yaml")}
@@ -141,29 +177,31 @@ def _compute_tables(fuel_species: str) -> ThermoTables:
     lhv = (h_r - gas.enthalpy_mass) / y_f
 
     nP, nphi = P_GRID_PA.size, PHI_GRID.size
-    u_prod = np.empty((nphi, nP, nT))
-    R_prod = np.empty((nphi, nP, nT))
+    u_prod = np.zeros((nphi, nP, nT))
+    R_prod = np.zeros((nphi, nP, nT))
     iF = T.searchsorted(T_FREEZE_K)
-    for a, phi in enumerate(PHI_GRID):
-        X0 = {fuel_species: phi / o2_stoich}
-        for k, v in AIR_X.items():
-            X0[k] = v / AIR_X["O2"]
-        for b, p in enumerate(P_GRID_PA):
-            gas.TPX = 2000.0, p, X0
-            gas.equilibrate("TP")
-            for i in range(nT - 1, -1, -1):
-                t = T[i]
-                if i >= iF:
-                    gas.TP = t, p
-                    gas.equilibrate("TP")
-                    if i == iF:
-                        X_frozen = gas.X.copy()
-                else:
-                    gas.TPX = t, p, X_frozen
-                u_prod[a, b, i] = gas.int_energy_mass
-                R_prod[a, b, i] = R_UNIVERSAL / (gas.mean_molecular_weight * 1e-3)
+    for a, phi_mean in enumerate(PHI_GRID):
+        for phi, share in zip(*spread_parcels(float(phi_mean), phi_spread, float(afr))):
+            X0 = {fuel_species: phi / o2_stoich}
+            for k, v in AIR_X.items():
+                X0[k] = v / AIR_X["O2"]
+            for b, p in enumerate(P_GRID_PA):
+                gas.TPX = 2000.0, p, X0
+                gas.equilibrate("TP")
+                for i in range(nT - 1, -1, -1):
+                    t = T[i]
+                    if i >= iF:
+                        gas.TP = t, p
+                        gas.equilibrate("TP")
+                        if i == iF:
+                            X_frozen = gas.X.copy()
+                    else:
+                        gas.TPX = t, p, X_frozen
+                    u_prod[a, b, i] += share * gas.int_energy_mass
+                    R_prod[a, b, i] += share * R_UNIVERSAL / (gas.mean_molecular_weight * 1e-3)
     return ThermoTables(fuel_species, float(T[0]), DT_K, u_air, u_fuel, float(R_air), float(R_fuel),
-                        np.log(P_GRID_PA), PHI_GRID.copy(), u_prod, R_prod, float(afr), float(lhv), C, H, O)
+                        np.log(P_GRID_PA), PHI_GRID.copy(), u_prod, R_prod, float(afr), float(lhv), C, H, O,
+                        phi_spread)
 
 
 # ------------------------------------------------------------------ compiled look-ups
