@@ -2,9 +2,12 @@
 
 What a calibration engineer does on the engine test bench, on the virtual one:
 
-1. cam sweep: speed x intake lift x (IVT, EVT) at MBT spark, lambda 1, throttle open ->
-   per (speed, filling) the fuel-optimal cam pair among those whose residual gas stays
-   below ``residual_limit`` (the lowest-residual pair where none does): the IVT/EVT maps;
+1. cam sweep: speed x load actuator x (IVT, EVT) at MBT spark, lambda 1 -> per (speed,
+   filling) the fuel-optimal cam pair among those whose residual gas stays below
+   ``residual_limit`` (the lowest-residual pair where none does): the IVT/EVT maps. The
+   load actuator is the one the ECU will use: the intake lift with the throttle open, or
+   with ``load_control: throttle`` the throttle at maximum lift (throttled, the manifold
+   vacuum draws exhaust back through the overlap: the same cams give far more residual gas);
 2. lift sweep with those cams: the cylinder charge model's slope over speed and lift, the
    optimal-torque and MBT maps below the naturally aspirated full load;
 3. wastegate sweep at maximum lift: the boost region of the torque and MBT maps and the
@@ -146,11 +149,13 @@ def calibrate_base(params: CrankAngleEngineParams, *, load_control: str = "lift"
     if pool is None:
         _init_worker(params.model_dump_json())
     try:
-        # 1. cam sweep
-        say(f"cam sweep: {len(speeds) * len(lifts) * len(cams)} points")
-        tasks = [(n, dict(lift_mm=l, ivt_deg=i, evt_deg=e), mbt) for n in speeds for l in lifts for i, e in cams]
+        # 1. cam sweep over the load actuator of the ECU's load control
+        loads = [dict(lift_mm=l) for l in lifts] if load_control == "lift" else \
+            [dict(lift_mm=lift_max, throttle=th) for th in THROTTLES]
+        say(f"cam sweep: {len(speeds) * len(loads) * len(cams)} points")
+        tasks = [(n, dict(load, ivt_deg=i, evt_deg=e), mbt) for n in speeds for load in loads for i, e in cams]
         cam_pts = _run(pool, tasks)
-        ivt_map, evt_map = _cam_maps(cam_pts, speeds, lifts, cams, grid, V_d, residual_limit)
+        ivt_map, evt_map = _cam_maps(cam_pts, speeds, len(loads), cams, grid, V_d, residual_limit)
 
         def cams_at(n, rl):
             j = speeds.index(n)
@@ -158,9 +163,12 @@ def calibrate_base(params: CrankAngleEngineParams, *, load_control: str = "lift"
 
         # 2. lift sweep with the map's cams (two passes: filling -> cams -> filling)
         say(f"lift sweep: {2 * len(speeds) * len(lifts)} points")
-        k0 = cams.index((0.0, 0.0)) if (0.0, 0.0) in cams else 0
-        rl_guess = {(n, l): _rl(cam_pts[(a * len(lifts) + b) * len(cams) + k0], V_d)
-                    for a, n in enumerate(speeds) for b, l in enumerate(lifts)}
+        if load_control == "lift":  # first guess: the filling the cam sweep found with cams at rest
+            k0 = cams.index((0.0, 0.0)) if (0.0, 0.0) in cams else 0
+            rl_guess = {(n, l): _rl(cam_pts[(a * len(lifts) + b) * len(cams) + k0], V_d)
+                        for a, n in enumerate(speeds) for b, l in enumerate(lifts)}
+        else:  # the cam sweep ran on the throttle: a filling in proportion to the lift
+            rl_guess = {(n, l): max(0.9 * l / lift_max, 0.05) for n in speeds for l in lifts}
         throttle = {key: 1.0 for key in rl_guess}
         for _pass in range(2):
             tasks = [(n, dict(lift_mm=l, throttle=throttle[(n, l)], ivt_deg=cams_at(n, rl_guess[(n, l)])[0],
@@ -249,13 +257,15 @@ def _efficiency(r: PointResult) -> float:
     return r.imep_bar / max(r.fuel_mg, 1e-6)
 
 
-def _cam_maps(pts, speeds, lifts, cams, grid, V_d, residual_limit):
+def _cam_maps(pts, speeds, n_loads, cams, grid, V_d, residual_limit):
+    """IVT and EVT maps over (speed, filling) from the cam sweep's points, ordered by speed,
+    load setting (``n_loads`` of them), cam pair."""
     ivt = np.zeros((len(speeds), grid.size))
     evt = np.zeros_like(ivt)
     for a, _n in enumerate(speeds):
         curves = []
         for c, cam in enumerate(cams):
-            sel = [pts[(a * len(lifts) + b) * len(cams) + c] for b in range(len(lifts))]
+            sel = [pts[(a * n_loads + b) * len(cams) + c] for b in range(n_loads)]
             rl = np.array([_rl(r, V_d) for r in sel])
             o = np.argsort(rl)
             curves.append((cam, rl[o], np.array([_efficiency(r) for r in sel])[o],
