@@ -64,3 +64,24 @@ def test_curves_have_the_expected_shape(coarse):
     wg = np.array(t["air_system"]["boost"]["wastegate_feedforward"]["values"])
     assert np.all(np.diff(wg, axis=1) <= 1e-9)  # more boost, wastegate more closed
     assert t["torque"]["full_load_torque_Nm"]["values"] == params.ratings.full_load_torque_Nm.values
+
+
+@pytest.mark.slow
+def test_throttle_calibration_chooses_the_cams_on_the_throttled_engine():
+    """With throttle load control the cam sweep runs on the throttle at maximum lift: the
+    manifold vacuum draws exhaust back through the valve overlap, so at small fillings the
+    overlapping pair exceeds the residual-gas limit and the map keeps the cams at rest."""
+    params = load_engine_params(REPO / "configs/engines/ref_2l0_tgdi.yaml")
+    cal = calibrate_base(params, load_control="throttle", speeds=(1000.0, 2000.0), lifts=(2.5, 5.0),
+                         cams=((0.0, 0.0), (30.0, 20.0)), workers=2)
+    lift_max = params.valves.intake.max_lift_m * 1e3
+    cam = cal.points["cam"]
+    assert all(p["actuators"]["lift_mm"] == pytest.approx(lift_max) for p in cam)
+    assert min(p["actuators"]["throttle"] for p in cam) < 0.01
+    V_d = params.geometry.displacement_per_cylinder_m3
+    small = [p for p in cam if p["actuators"]["ivt_deg"] == 30.0 and math.isfinite(p["ca50_deg"])
+             and p["trapped_air_mg"] * 1e-6 / (RHO_0_KG_M3 * V_d) < 0.12]
+    assert small and all(p["residual_gas_fraction"] > 0.25 for p in small)
+    ivt = cal.tree["air_system"]["ivt_deg"]
+    j = ivt["y"].index(0.05)
+    assert all(row[j] < 5.0 for row in ivt["values"])
