@@ -37,7 +37,9 @@ class CrankAngleEngine:
 
     def __init__(self, params: CrankAngleEngineParams, tables: ThermoTables | None = None):
         self.params = params
-        self.tables = tables if tables is not None else build_tables(params.fuel.species, params.injection.equivalence_ratio_spread)
+        if tables is None:
+            tables = build_tables(params.fuel.species, params.injection.equivalence_ratio_spread)
+        self.tables = tables
         G = params.geometry
         self.n_cyl = G.n_cylinders
         self.V_d = G.displacement_per_cylinder_m3
